@@ -1,0 +1,95 @@
+"""Descriptors that plugins return from the registration hooks: what a component is, never an instance.
+
+A descriptor is cheap to build; the heavy imports (pybullet, casadi, ompl, fcl) belong in its factory.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Callable, Literal, Mapping
+
+KINDS = ("simulator", "global_planner", "local_planner", "metric", "world")
+Kind = Literal["simulator", "global_planner", "local_planner", "metric", "world"]
+
+
+def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(dict(mapping))
+
+
+@dataclass(frozen=True)
+class Component:
+    """A named component: ``factory`` builds it (see :mod:`lpbench_core.interfaces` for its arguments),
+    ``defaults`` are its parameters with their default values (the only keys a user may set)."""
+
+    name: str
+    factory: Callable[..., Any]
+    description: str
+    defaults: Mapping[str, Any] = field(default_factory=dict)
+    kind: Kind = field(init=False, default="simulator")
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.name.replace("_", "").replace("-", "").isalnum():
+            raise ValueError(f"component name {self.name!r} must be letters, digits, '_' or '-'")
+        object.__setattr__(self, "defaults", _frozen(self.defaults))
+
+
+@dataclass(frozen=True)
+class SimulatorComponent(Component):
+    kind: Kind = field(init=False, default="simulator")
+
+
+@dataclass(frozen=True)
+class GlobalPlannerComponent(Component):
+    kind: Kind = field(init=False, default="global_planner")
+
+
+@dataclass(frozen=True)
+class LocalPlannerComponent(Component):
+    kind: Kind = field(init=False, default="local_planner")
+
+
+@dataclass(frozen=True)
+class MetricValue:
+    """One number a metric produces: its name, unit, which direction is better, and what it means."""
+
+    name: str
+    unit: str
+    better: Literal["lower", "higher", "none"]
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class MetricComponent(Component):
+    values: tuple[MetricValue, ...] = ()
+    kind: Kind = field(init=False, default="metric")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.values:
+            raise ValueError(f"metric {self.name!r} declares no values")
+
+
+@dataclass(frozen=True)
+class WorldComponent(Component):
+    """A world; ``factory()`` returns a :class:`~lpbench_core.worlds.World`. Use :func:`world_file`."""
+
+    kind: Kind = field(init=False, default="world")
+
+
+def world_file(path: Path | str, description: str = "") -> WorldComponent:
+    """The descriptor of a world stored in a YAML world file (named by the file's stem)."""
+    from .worlds import load_world
+
+    path = Path(path)
+    return WorldComponent(name=path.stem, factory=lambda: load_world(path), description=description)
+
+
+COMPONENT_TYPES: Mapping[str, type[Component]] = {
+    "simulator": SimulatorComponent,
+    "global_planner": GlobalPlannerComponent,
+    "local_planner": LocalPlannerComponent,
+    "metric": MetricComponent,
+    "world": WorldComponent,
+}

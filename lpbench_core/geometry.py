@@ -1,0 +1,159 @@
+"""Planar geometry: poses, twists, paths and footprints.
+
+Frames follow REP-103/105: x forward, y left, z up, yaw counter-clockwise from x. Units are metres,
+seconds and radians throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+def wrap_angle(angle: float | FloatArray) -> float | FloatArray:
+    """Wrap an angle (rad) or array of angles into [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """A planar pose: position (m) and heading (rad) of a frame in its parent frame."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+    def compose(self, other: Pose2D) -> Pose2D:
+        """This pose followed by ``other`` expressed in this pose's frame (self ⊕ other)."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(
+            self.x + c * other.x - s * other.y,
+            self.y + s * other.x + c * other.y,
+            float(wrap_angle(self.yaw + other.yaw)),
+        )
+
+    def inverse(self) -> Pose2D:
+        """The parent frame expressed in this pose's frame."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(-c * self.x - s * self.y, s * self.x - c * self.y, float(wrap_angle(-self.yaw)))
+
+    def transform_points(self, points: FloatArray) -> FloatArray:
+        """Map (N, 2) points from this pose's frame into the parent frame."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        rot = np.array([[c, -s], [s, c]])
+        return np.asarray(points, dtype=float) @ rot.T + np.array([self.x, self.y])
+
+    def distance_to(self, other: Pose2D) -> float:
+        """Euclidean distance (m) between the two positions."""
+        return math.hypot(self.x - other.x, self.y - other.y)
+
+    def as_array(self) -> FloatArray:
+        return np.array([self.x, self.y, self.yaw])
+
+
+@dataclass(frozen=True)
+class Twist:
+    """A planar velocity command or measurement in ``base_link``: forward (m/s), lateral (m/s), yaw rate (rad/s).
+
+    A differential-drive base ignores ``vy``.
+    """
+
+    vx: float = 0.0
+    wz: float = 0.0
+    vy: float = 0.0
+
+    def is_finite(self) -> bool:
+        return all(math.isfinite(v) for v in (self.vx, self.vy, self.wz))
+
+
+@dataclass(frozen=True)
+class Path:
+    """A planned path in the ``map`` frame: (N, 3) array of x (m), y (m), yaw (rad) waypoints."""
+
+    poses: FloatArray
+
+    def __post_init__(self) -> None:
+        poses = np.asarray(self.poses, dtype=float)
+        if poses.ndim != 2 or poses.shape[1] != 3:
+            raise ValueError(f"a path is an (N, 3) array of x, y, yaw; got shape {poses.shape}")
+        object.__setattr__(self, "poses", poses)
+
+    @classmethod
+    def from_xy(cls, xy: FloatArray) -> Path:
+        """A path through (N, 2) points, each heading towards the next (the last keeps the previous one)."""
+        xy = np.asarray(xy, dtype=float)
+        if len(xy) < 2:
+            return cls(np.column_stack([xy, np.zeros(len(xy))]))
+        d = np.diff(xy, axis=0)
+        yaw = np.arctan2(d[:, 1], d[:, 0])
+        return cls(np.column_stack([xy, np.append(yaw, yaw[-1])]))
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    @property
+    def xy(self) -> FloatArray:
+        return self.poses[:, :2]
+
+    def length(self) -> float:
+        """Sum of segment lengths (m)."""
+        return float(np.linalg.norm(np.diff(self.xy, axis=0), axis=1).sum()) if len(self) > 1 else 0.0
+
+    def resampled(self, spacing: float) -> Path:
+        """The same path with waypoints every ``spacing`` metres of arc length (ends kept)."""
+        if len(self) < 2 or spacing <= 0:
+            return self
+        seg = np.linalg.norm(np.diff(self.xy, axis=0), axis=1)
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        total = s[-1]
+        if total == 0.0:
+            return Path(self.poses[:1])
+        count = max(int(math.ceil(total / spacing)), 1)
+        samples = np.linspace(0.0, total, count + 1)
+        x = np.interp(samples, s, self.xy[:, 0])
+        y = np.interp(samples, s, self.xy[:, 1])
+        return Path.from_xy(np.column_stack([x, y]))
+
+    def pose(self, index: int) -> Pose2D:
+        x, y, yaw = self.poses[index]
+        return Pose2D(float(x), float(y), float(yaw))
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """The robot's outline as a convex polygon in ``base_link``: (K, 2) vertices (m), counter-clockwise."""
+
+    vertices: FloatArray
+
+    def __post_init__(self) -> None:
+        v = np.asarray(self.vertices, dtype=float)
+        if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
+            raise ValueError("a footprint needs at least three (x, y) vertices")
+        object.__setattr__(self, "vertices", v)
+
+    @classmethod
+    def rectangle(cls, length: float, width: float) -> Footprint:
+        hx, hy = length / 2.0, width / 2.0
+        return cls(np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]]))
+
+    @property
+    def circumscribed_radius(self) -> float:
+        """Largest distance (m) from the ``base_link`` origin to a vertex."""
+        return float(np.linalg.norm(self.vertices, axis=1).max())
+
+    @property
+    def inscribed_radius(self) -> float:
+        """Smallest distance (m) from the ``base_link`` origin to an edge."""
+        v, w = self.vertices, np.roll(self.vertices, -1, axis=0)
+        edge = w - v
+        cross = np.abs(edge[:, 0] * v[:, 1] - edge[:, 1] * v[:, 0])
+        return float((cross / np.linalg.norm(edge, axis=1)).min())
+
+    def at(self, pose: Pose2D) -> FloatArray:
+        """Vertices (K, 2) in the parent frame of ``pose``."""
+        return pose.transform_points(self.vertices)

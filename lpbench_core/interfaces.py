@@ -1,0 +1,86 @@
+"""The interfaces every component implements. See ``docs/plugins.md`` for the full contract.
+
+A component is made by the factory of its descriptor (:mod:`lpbench_core.components`):
+
+- simulator: ``factory(params) -> Simulator``
+- global planner: ``factory(params, robot) -> GlobalPlanner``
+- local planner: ``factory(params, robot) -> LocalPlanner``
+- metric: ``factory(params) -> Metric``
+- world: ``factory() -> World``
+
+``params`` is the descriptor's defaults updated with the user's values (unknown keys are rejected
+before the factory is called).
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Protocol, runtime_checkable
+
+from .geometry import Path, Pose2D, Twist
+from .maps import KnownMap
+from .observation import GroundTruth, Observation
+from .robot import RobotModel
+from .trace import Trace
+from .worlds import WorldInstance
+
+
+@runtime_checkable
+class Simulator(Protocol):
+    """Physics of the robot in a world. Time only advances in :meth:`step` (lockstep with the runner)."""
+
+    def load(self, world: WorldInstance, robot: RobotModel, start: Pose2D, seed: int) -> None:
+        """Build the world and spawn the robot at ``start`` (map frame); seed every noise source."""
+
+    @property
+    def time(self) -> float:
+        """Sim time (s) since :meth:`load`."""
+
+    def known_map(self) -> KnownMap:
+        """The robot's map: the objects marked mapped only."""
+
+    def observe(self) -> Observation:
+        """Sensors now: localisation, odometry, scans (which see every obstacle), arm joints."""
+
+    def apply(self, cmd: Twist) -> None:
+        """Set the base's velocity target (``base_link``); the drive applies its limits."""
+
+    def step(self, duration: float) -> None:
+        """Advance physics by ``duration`` seconds (a whole number of physics steps)."""
+
+    def ground_truth(self) -> GroundTruth:
+        """The true state now, for the recorder."""
+
+    def close(self) -> None:
+        """Release the physics engine."""
+
+
+@runtime_checkable
+class GlobalPlanner(Protocol):
+    """Plans on the known map only."""
+
+    def plan(self, start: Pose2D, goal: Pose2D, known_map: KnownMap, seed: int) -> Path:
+        """A collision-free path from ``start`` to ``goal`` (map frame); raise ``PlanningFailed(reason)``
+        when there is none within the planner's limits. The same seed must give the same path."""
+
+
+@runtime_checkable
+class LocalPlanner(Protocol):
+    """Turns the global path into velocity commands, seeing only what a real robot sees."""
+
+    def set_plan(self, path: Path, goal: Pose2D, known_map: KnownMap) -> None:
+        """A new global path to follow (map frame), called before the first cycle and after each replan."""
+
+    def compute(self, obs: Observation) -> Twist:
+        """The command (``base_link``) for this cycle; raise ``PlanningFailed(reason)`` when no admissible
+        command exists. Must return within the scenario's per-call budget."""
+
+    def diagnostics(self) -> Mapping[str, float]:
+        """Numbers about the last cycle (costs, iterations, solver status…) stored in the trace."""
+
+
+@runtime_checkable
+class Metric(Protocol):
+    """Computes one or more named values from a finished trial's trace."""
+
+    def compute(self, trace: Trace) -> Mapping[str, float]:
+        """Values keyed by the names the descriptor declares; NaN where a value is undefined."""

@@ -1,0 +1,266 @@
+"""Worlds as data: obstacles, tasks and variants read from YAML files (format: ``docs/worlds.md``).
+
+All coordinates are in the ``map`` frame (m, rad). A world file describes the static scene; a variant
+adds or removes obstacles (``mapped: false`` ones are in the physics world but not on the robot's map),
+gives obstacles waypoints to walk along, or an arm trajectory to follow while driving.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path as FsPath
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from .errors import UnknownComponentError, UserError
+from .files import read_yaml
+from .geometry import FloatArray, Pose2D
+from .names import unknown_name_message
+
+SHAPES = ("box", "cylinder")
+DEFAULT_HEIGHT = 1.0
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A box (``size`` = length, width, height in its own frame) or an upright cylinder (``radius``, height).
+
+    A moving obstacle walks its ``waypoints`` (map frame, m) at ``speed`` (m/s), starting at the first,
+    looping back to it after the last when ``loop`` is true, else going back and forth.
+    """
+
+    id: str
+    shape: str
+    x: float
+    y: float
+    yaw: float = 0.0
+    size: tuple[float, float, float] = (1.0, 1.0, DEFAULT_HEIGHT)
+    radius: float = 0.0
+    mapped: bool = True
+    waypoints: tuple[tuple[float, float], ...] = ()
+    speed: float = 0.0
+    loop: bool = True
+
+    @property
+    def height(self) -> float:
+        return self.size[2]
+
+    @property
+    def moves(self) -> bool:
+        return len(self.waypoints) >= 2 and self.speed > 0.0
+
+    def position_at(self, t: float) -> tuple[float, float]:
+        """Centre (m) at time ``t`` (s) since the trial started."""
+        if not self.moves:
+            return self.x, self.y
+        pts = np.array(self.waypoints, dtype=float)
+        if self.loop:
+            pts = np.vstack([pts, pts[:1]])
+        else:
+            pts = np.vstack([pts, pts[-2::-1]])
+        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        travelled = (self.speed * t) % s[-1]
+        return float(np.interp(travelled, s, pts[:, 0])), float(np.interp(travelled, s, pts[:, 1]))
+
+    def outline(self, segments: int = 24) -> FloatArray:
+        """The footprint on the floor as a (K, 2) polygon in ``map`` at the obstacle's start position."""
+        if self.shape == "cylinder":
+            a = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+            return np.column_stack([self.x + self.radius * np.cos(a), self.y + self.radius * np.sin(a)])
+        hx, hy = self.size[0] / 2.0, self.size[1] / 2.0
+        corners = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+        return Pose2D(self.x, self.y, self.yaw).transform_points(corners)
+
+    def contains(self, points: FloatArray, margin: float = 0.0) -> np.ndarray:
+        """Which of the (N, 2) map points lie within ``margin`` (m) of the obstacle's floor footprint."""
+        local = Pose2D(self.x, self.y, self.yaw).inverse().transform_points(points)
+        if self.shape == "cylinder":
+            return np.hypot(local[:, 0], local[:, 1]) <= self.radius + margin
+        dx = np.maximum(np.abs(local[:, 0]) - self.size[0] / 2.0, 0.0)
+        dy = np.maximum(np.abs(local[:, 1]) - self.size[1] / 2.0, 0.0)
+        return np.hypot(dx, dy) <= margin
+
+
+@dataclass(frozen=True)
+class Task:
+    """A navigation task: start and goal poses in ``map``; ``route_length`` (m) is the documented
+    shortest collision-free route for the robot on the known map, for reference."""
+
+    name: str
+    start: Pose2D
+    goal: Pose2D
+    route_length: float | None = None
+
+
+@dataclass(frozen=True)
+class ArmTrajectory:
+    """Joint targets (rad) the arm follows while the base drives, linearly interpolated in time (s)."""
+
+    times: tuple[float, ...]
+    joints: tuple[tuple[float, ...], ...]
+
+    def at(self, t: float) -> FloatArray:
+        q = np.array(self.joints, dtype=float)
+        return np.array([np.interp(t, self.times, q[:, j]) for j in range(q.shape[1])])
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    description: str = ""
+    add: tuple[Obstacle, ...] = ()
+    remove: tuple[str, ...] = ()
+    arm_trajectory: ArmTrajectory | None = None
+
+
+@dataclass(frozen=True)
+class World:
+    """A world file as loaded: the base scene plus its named variants and tasks."""
+
+    name: str
+    description: str
+    bounds: tuple[float, float, float, float]
+    obstacles: tuple[Obstacle, ...]
+    tasks: tuple[Task, ...]
+    variants: Mapping[str, Variant]
+    source: FsPath | None = None
+
+    def task(self, name: str | None) -> Task:
+        if name is None:
+            return self.tasks[0]
+        for task in self.tasks:
+            if task.name == name:
+                return task
+        raise UnknownComponentError(unknown_name_message(f"task of world {self.name!r}", name, [t.name for t in self.tasks]))
+
+    def instance(self, variant: str) -> WorldInstance:
+        """The scene of one variant: its obstacles and arm trajectory."""
+        if variant not in self.variants:
+            raise UnknownComponentError(
+                unknown_name_message(f"variant of world {self.name!r}", variant, list(self.variants))
+            )
+        v = self.variants[variant]
+        kept = tuple(o for o in self.obstacles if o.id not in v.remove)
+        return WorldInstance(self, v, kept + v.add)
+
+
+@dataclass(frozen=True)
+class WorldInstance:
+    """One variant of a world, ready to be built by a simulator."""
+
+    world: World
+    variant: Variant
+    obstacles: tuple[Obstacle, ...]
+
+    @property
+    def mapped_obstacles(self) -> tuple[Obstacle, ...]:
+        return tuple(o for o in self.obstacles if o.mapped)
+
+    @property
+    def arm_trajectory(self) -> ArmTrajectory | None:
+        return self.variant.arm_trajectory
+
+
+def _obstacle(entry: Mapping[str, Any], mapped_default: bool) -> Obstacle:
+    shape = entry.get("shape", "box")
+    if shape not in SHAPES:
+        raise UserError(f"obstacle {entry.get('id')!r}: shape must be one of {', '.join(SHAPES)}, not {shape!r}")
+    x, y = entry["center"][:2]
+    if shape == "cylinder":
+        height = float(entry.get("height", DEFAULT_HEIGHT))
+        radius = float(entry["radius"])
+        size = (2 * radius, 2 * radius, height)
+    else:
+        sx, sy, *rest = entry["size"]
+        size = (float(sx), float(sy), float(rest[0]) if rest else DEFAULT_HEIGHT)
+        radius = 0.0
+    if min(size) <= 0:
+        raise UserError(f"obstacle {entry.get('id')!r}: sizes must be positive, got {size}")
+    return Obstacle(
+        id=str(entry["id"]),
+        shape=shape,
+        x=float(x),
+        y=float(y),
+        yaw=float(entry.get("yaw", 0.0)),
+        size=size,
+        radius=radius,
+        mapped=bool(entry.get("mapped", mapped_default)),
+        waypoints=tuple((float(p[0]), float(p[1])) for p in entry.get("waypoints", ())),
+        speed=float(entry.get("speed", 0.0)),
+        loop=bool(entry.get("loop", True)),
+    )
+
+
+def _expand(entries: Iterable[Mapping[str, Any]], mapped_default: bool) -> list[Obstacle]:
+    """Obstacles of a list; an entry with ``repeat: {count, step: [dx, dy]}`` stands for a row of copies."""
+    out: list[Obstacle] = []
+    for entry in entries:
+        repeat = entry.get("repeat")
+        if not repeat:
+            out.append(_obstacle(entry, mapped_default))
+            continue
+        dx, dy = repeat["step"]
+        for k in range(int(repeat["count"])):
+            copy = dict(entry, id=f"{entry['id']}_{k}")
+            copy["center"] = [entry["center"][0] + k * dx, entry["center"][1] + k * dy]
+            out.append(_obstacle(copy, mapped_default))
+    return out
+
+
+def parse_world(data: Mapping[str, Any], source: FsPath | None = None) -> World:
+    """Build a :class:`World` from the mapping of a world file."""
+    where = str(source) if source else data.get("name", "world")
+    try:
+        obstacles = tuple(_expand(data.get("obstacles", ()), mapped_default=True))
+        ids = [o.id for o in obstacles]
+        if len(set(ids)) != len(ids):
+            dup = sorted({i for i in ids if ids.count(i) > 1})
+            raise UserError(f"{where}: duplicate obstacle ids {', '.join(dup)}")
+        tasks = tuple(
+            Task(
+                name=str(t["name"]),
+                start=Pose2D(*map(float, t["start"])),
+                goal=Pose2D(*map(float, t["goal"])),
+                route_length=float(t["route_length"]) if "route_length" in t else None,
+            )
+            for t in data["tasks"]
+        )
+        if not tasks:
+            raise UserError(f"{where}: a world needs at least one task")
+        variants: dict[str, Variant] = {"static": Variant("static", "the map is the world")}
+        for name, v in (data.get("variants") or {}).items():
+            v = v or {}
+            arm = v.get("arm_trajectory")
+            variants[name] = Variant(
+                name=name,
+                description=str(v.get("description", "")),
+                add=tuple(_expand(v.get("add", ()), mapped_default=False)),
+                remove=tuple(v.get("remove", ())),
+                arm_trajectory=ArmTrajectory(tuple(arm["times"]), tuple(map(tuple, arm["joints"])))
+                if arm
+                else None,
+            )
+        return World(
+            name=str(data["name"]),
+            description=str(data.get("description", "")),
+            bounds=tuple(float(b) for b in data["bounds"]),  # type: ignore[arg-type]
+            obstacles=obstacles,
+            tasks=tasks,
+            variants=variants,
+            source=source,
+        )
+    except UserError as exc:
+        if str(exc).startswith(where):
+            raise
+        raise UserError(f"{where}: {exc}") from exc
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise UserError(f"{where}: not a valid world file ({type(exc).__name__}: {exc})") from exc
+
+
+def load_world(path: FsPath | str) -> World:
+    path = FsPath(path)
+    return parse_world(read_yaml(path), source=path)
+
