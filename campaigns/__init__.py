@@ -1,0 +1,1 @@
+"""Bundled campaign files (format: docs/campaigns.md)."""

@@ -1,0 +1,275 @@
+"""The ``lpbench`` command line.
+
+click parses the commands; every user mistake ends in one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from . import __version__, checks, results
+from .campaign import load_campaign
+from .components import KINDS
+from .errors import DuplicateComponentError, UserError
+from .executor import run_campaign
+from .params import parse_assignments, read_param_file
+from .registry import Registry, kind_label
+from .results import ResultsStore, TrialRecord
+from .runner import run_trial
+from .scenario import ComponentConfig, RunSettings, Scenario
+from .summary import summary_table
+
+EXIT_USAGE = 2
+
+
+def _registry() -> Registry:
+    registry = Registry.load()
+    for failure in registry.failures:
+        click.echo(f"lpbench: warning: {failure}", err=True)
+    return registry
+
+
+def _echo_json(data: Any) -> None:
+    click.echo(json.dumps(data, indent=2, allow_nan=False, default=_json_default))
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="lpbench")
+def cli() -> None:
+    """Benchmark local motion planners for mobile manipulators in simulation."""
+
+
+@cli.command()
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+def plugins(as_json: bool) -> None:
+    """List every registered component by kind, with its distribution and version."""
+    registry = _registry()
+    data = {
+        kind: [
+            {"name": e.component.name, "description": e.component.description, "plugin": e.plugin.name,
+             "distribution": e.plugin.distribution, "version": e.plugin.version}
+            for e in registry.entries(kind)
+        ]
+        for kind in KINDS
+    }
+    data["failures"] = [{"plugin": f.name, "distribution": f.distribution, "reason": f.reason} for f in registry.failures]
+    if as_json:
+        _echo_json(data)
+        return
+    table = Table("kind", "name", "distribution", "version", "description")
+    for kind in KINDS:
+        for entry in data[kind]:
+            table.add_row(kind_label(kind), entry["name"], entry["distribution"], entry["version"], entry["description"])
+    Console().print(table)
+
+
+@cli.command()
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+def worlds(as_json: bool) -> None:
+    """List the worlds with their variants and tasks."""
+    registry = _registry()
+    data = []
+    for name in registry.names("world"):
+        world = registry.world(name)
+        data.append({
+            "name": world.name,
+            "description": world.description,
+            "bounds": list(world.bounds),
+            "variants": {v.name: v.description for v in world.variants.values()},
+            "tasks": [{"name": t.name, "start": [t.start.x, t.start.y, t.start.yaw],
+                       "goal": [t.goal.x, t.goal.y, t.goal.yaw], "route_length": t.route_length}
+                      for t in world.tasks],
+        })
+    if as_json:
+        _echo_json(data)
+        return
+    table = Table("world", "variants", "tasks (route length)", "description")
+    for w in data:
+        tasks = ", ".join(f"{t['name']} ({t['route_length']} m)" for t in w["tasks"])
+        table.add_row(w["name"], ", ".join(w["variants"]), tasks, w["description"])
+    Console().print(table)
+
+
+def trial_summary(record: TrialRecord) -> dict[str, Any]:
+    """The ``lpbench trial --json`` document."""
+    trace = record.trace
+    compute_ms = trace.cycles.get("compute_s", np.empty(0)) * 1e3
+    sim_time = trace.sim_time_s
+
+    def pct(q: float) -> float | None:
+        return _finite(float(np.percentile(compute_ms, q))) if len(compute_ms) else None
+
+    return {
+        "outcome": trace.outcome.outcome.value,
+        "message": trace.outcome.message,
+        "metrics": {k: _finite(v) for k, v in sorted(record.metrics.items())},
+        "sim_time_s": sim_time,
+        "wall_time_s": trace.wall_time_s,
+        "real_time_factor": _finite(sim_time / trace.wall_time_s) if trace.wall_time_s > 0 else None,
+        "planner_cycle_ms": {"p50": pct(50), "p95": pct(95), "max": pct(100)},
+        "seed": record.scenario.seed,
+    }
+
+
+@cli.command()
+@click.option("--world", required=True, help="World name (see `lpbench worlds`).")
+@click.option("--variant", default="static", show_default=True, help="Variant of the world.")
+@click.option("--task", default=None, help="Task of the world (default: its first).")
+@click.option("--planner", default="dwb", show_default=True, help="Local planner plugin.")
+@click.option("--global-planner", default="ompl", show_default=True, help="Global planner plugin.")
+@click.option("--simulator", default="pybullet", show_default=True, help="Simulator plugin.")
+@click.option("--seed", default=0, show_default=True, type=int, help="Seed of every noise source.")
+@click.option("--set", "assignments", multiple=True, metavar="KEY=VALUE",
+              help="A local-planner parameter (repeatable); 'sim.KEY', 'global.KEY' and 'run.KEY' set the "
+                   "simulator's, global planner's and runner's.")
+@click.option("--params", "params_file", type=click.Path(path_type=Path), default=None,
+              help="Local-planner parameter file (nav2 / teb YAML accepted).")
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Store the trial in DIR/results.db.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+def trial(world: str, variant: str, task: str | None, planner: str, global_planner: str, simulator: str, seed: int,
+          assignments: tuple[str, ...], params_file: Path | None, out: Path | None, as_json: bool) -> None:
+    """Run one trial."""
+    registry = _registry()
+    values = parse_assignments(assignments)
+    groups: dict[str, dict[str, Any]] = {"": {}, "sim": {}, "global": {}, "run": {}}
+    for key, value in values.items():
+        prefix, _, rest = key.partition(".")
+        if prefix in groups and prefix and rest:
+            groups[prefix][rest] = value
+        else:
+            groups[""][key] = value
+    local_params = groups[""]
+    if params_file is not None:
+        local_params = {**read_param_file(params_file, registry.get("local_planner", planner).defaults), **local_params}
+    scenario = Scenario(
+        world=world, variant=variant, task=task, seed=seed,
+        local_planner=ComponentConfig(planner, local_params),
+        global_planner=ComponentConfig(global_planner, groups["global"]),
+        simulator=ComponentConfig(simulator, groups["sim"]),
+        settings=RunSettings.from_mapping(groups["run"]),
+    )
+    result = run_trial(scenario, registry)
+    cell = f"{world}/{variant}|{planner}"
+    record = TrialRecord(f"{cell}#seed={seed}", "trial", cell, 0, scenario, result.trace, result.metrics)
+    if out is not None:
+        with ResultsStore(out) as store:
+            if record.key in store.keys():
+                raise UserError(f"{store.path} already holds this trial ({record.key}); choose another --out or --seed")
+            store.add(record)
+    registry.trial_finished(record)
+    summary = trial_summary(record)
+    if as_json:
+        _echo_json(summary)
+        return
+    click.echo(f"{summary['outcome']}: {summary['message']}")
+    table = Table("metric", "value")
+    for name, value in summary["metrics"].items():
+        table.add_row(name, "—" if value is None else f"{value:.4g}")
+    Console().print(table)
+
+
+@cli.command()
+@click.argument("campaign", required=False, type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), default=Path("lpbench-out"), show_default=True,
+              help="Output folder (results.db, report.html).")
+@click.option("--resume", is_flag=True, help="Run only the trials missing from --out.")
+def run(campaign: Path | None, out: Path, resume: bool) -> None:
+    """Run a campaign (default: the built-in quick campaign) and print its summary."""
+    registry = _registry()
+    spec = load_campaign(campaign, registry)
+    console = Console(stderr=True)
+    with ResultsStore(out) as store:
+        total = len(spec.trials)
+
+        def progress(planned: Any, record: TrialRecord) -> None:
+            console.print(f"[{planned.key}] {record.outcome.outcome.value}: {record.outcome.message}")
+
+        done = run_campaign(spec, registry, store, resume=resume, progress=progress)
+    console.print(f"{done.ran} trials run ({done.failed} did not succeed), {done.skipped} already stored, "
+                  f"{total} in the campaign; results in {out / results.DB_NAME}")
+    _print_summary(out, as_json=False)
+
+
+def _print_summary(folder: Path, as_json: bool) -> None:
+    with results.open(folder) as stored:
+        table = summary_table(stored)
+    if as_json:
+        click.echo(table.to_json(orient="records", indent=2))
+        return
+    if table.empty:
+        click.echo("no trials stored")
+        return
+    out = Table(*[str(c) for c in table.columns])
+    for row in table.itertuples(index=False):
+        out.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in row])
+    Console().print(out)
+
+
+@cli.command()
+@click.argument("folder", type=click.Path(path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+def show(folder: Path, as_json: bool) -> None:
+    """Summarise the trials stored in FOLDER per scenario and planner."""
+    _print_summary(folder, as_json)
+
+
+@cli.command()
+@click.argument("name")
+def check(name: str) -> None:
+    """Run the conformance checks on the component NAME (of every kind it is registered under)."""
+    registry = _registry()
+    kinds = checks.kinds_of(registry, name)
+    if not kinds:
+        registry.get("local_planner", name)  # raises the "did you mean" error
+    failed = False
+    for kind in kinds:
+        problems = checks.check(registry, kind, name)
+        label = f"{kind_label(kind)} {name!r}"
+        if problems:
+            failed = True
+            click.echo(f"{label}: {len(problems)} problem(s)")
+            for problem in problems:
+                click.echo(f"  - {problem}")
+        else:
+            click.echo(f"{label}: conforms")
+    if failed:
+        sys.exit(1)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the CLI, turning user mistakes into one line on stderr and exit code 2."""
+    try:
+        cli.main(args=argv, prog_name="lpbench", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        click.echo("lpbench: interrupted", err=True)
+        sys.exit(130)
+    except click.ClickException as exc:
+        click.echo(f"lpbench: error: {exc.format_message()}", err=True)
+        sys.exit(exc.exit_code if exc.exit_code != 1 else EXIT_USAGE)
+    except (UserError, DuplicateComponentError) as exc:
+        click.echo(f"lpbench: error: {exc}", err=True)
+        sys.exit(EXIT_USAGE)
+    except KeyboardInterrupt:
+        click.echo("lpbench: interrupted; stored trials are kept (use --resume)", err=True)
+        sys.exit(130)

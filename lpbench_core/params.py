@@ -1,0 +1,102 @@
+"""Component parameters: defaults merged with the user's values, ``--set key=value`` and parameter files.
+
+Parameter files may be the ROS ones users already have (nav2 ``controller_server`` / teb YAML): the
+mapping whose keys best match the component's parameters is taken, wherever it is nested, and nested
+critic sections (``PathAlign: {scale: 32}``) become dotted keys (``PathAlign.scale``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import yaml
+
+from .errors import UserError
+from .files import read_yaml
+from .names import unknown_name_message
+
+ROS_PLUMBING = frozenset({"plugin", "use_sim_time", "class"})
+"""Keys of ROS parameter files that configure ROS itself, not the planner; ignored when reading files."""
+
+
+def parse_assignments(items: Iterable[str]) -> dict[str, Any]:
+    """``["max_vel_x=0.5", "critics=[PathAlign]"]`` -> ``{"max_vel_x": 0.5, "critics": ["PathAlign"]}``
+    (values are read as YAML scalars or lists)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise UserError(f"--set {item!r}: expected key=value")
+        try:
+            out[key.strip()] = yaml.safe_load(text) if text.strip() else ""
+        except yaml.YAMLError:
+            raise UserError(f"--set {item!r}: the value is not valid YAML") from None
+    return out
+
+
+def _flatten(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in mapping.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(_flatten(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+def _sections(mapping: Mapping[str, Any]) -> Iterable[Mapping[str, Any]]:
+    yield mapping
+    for value in mapping.values():
+        if isinstance(value, Mapping):
+            yield from _sections(value)
+
+
+def params_from_mapping(data: Mapping[str, Any], defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """The section of ``data`` (searched at every depth) that sets the most of ``defaults``, flattened."""
+    best: dict[str, Any] = {}
+    best_hits = 0
+    for section in _sections(data):
+        flat = {k: v for k, v in _flatten(section).items() if k.rsplit(".", 1)[-1] not in ROS_PLUMBING}
+        hits = sum(1 for k in flat if k in defaults)
+        if hits > best_hits:
+            best, best_hits = flat, hits
+    return best
+
+
+def read_param_file(path: Path | str, defaults: Mapping[str, Any]) -> dict[str, Any]:
+    data = read_yaml(path)
+    params = params_from_mapping(data, defaults)
+    if not params:
+        raise UserError(f"{path}: sets none of the component's parameters")
+    return params
+
+
+def _coerce(name: str, default: Any, value: Any, where: str) -> Any:
+    if default is None or value is None:
+        return value
+    if isinstance(default, bool):
+        if isinstance(value, bool):
+            return value
+    elif isinstance(default, int) and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    elif isinstance(default, float) and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    elif isinstance(default, str) and isinstance(value, str):
+        return value
+    elif isinstance(default, (list, tuple)) and isinstance(value, (list, tuple)):
+        return list(value)
+    elif isinstance(default, dict) and isinstance(value, dict):
+        return value
+    raise UserError(f"{where}: parameter {name!r} must be {type(default).__name__}, got {value!r}")
+
+
+def merge_params(defaults: Mapping[str, Any], overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """``defaults`` updated with ``overrides``; an unknown key or a value of the wrong type is a UserError."""
+    merged = dict(defaults)
+    for name, value in overrides.items():
+        if name not in defaults:
+            raise UserError(f"{where}: " + unknown_name_message("parameter", name, defaults))
+        merged[name] = _coerce(name, defaults[name], value, where)
+    return merged

@@ -1,0 +1,199 @@
+"""The closed-loop trial runner: plan, then observe -> compute -> apply -> step, judged by the runner.
+
+The runner, not the planner, decides how a trial ends, so every planner meets the same goal checker,
+collision test, timeout and stuck rule. Planners see only :class:`~lpbench_core.observation.Observation`,
+the known map and the global path.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from .components import Component
+from .errors import PlanningFailed
+from .geometry import Pose2D, Twist, wrap_angle
+from .interfaces import GlobalPlanner, LocalPlanner, Simulator
+from .maps import KnownMap
+from .observation import Observation
+from .outcome import Outcome, TrialOutcome
+from .params import merge_params
+from .registry import Registry, kind_label
+from .robot import RobotModel, load_robot
+from .scenario import ComponentConfig, RunSettings, Scenario
+from .trace import PlanRecord, Trace, TraceRecorder
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """A finished trial: its scenario, trace and metric values."""
+
+    scenario: Scenario
+    trace: Trace
+    metrics: Mapping[str, float]
+
+    @property
+    def outcome(self) -> TrialOutcome:
+        return self.trace.outcome
+
+
+class TrialEnded(Exception):
+    """Raised inside the loop to end the trial with an outcome."""
+
+    def __init__(self, outcome: Outcome, message: str) -> None:
+        super().__init__(message)
+        self.outcome = TrialOutcome(outcome, message)
+
+
+def build(registry: Registry, kind: Any, config: ComponentConfig, *args: Any) -> Any:
+    """Make a component from its config: defaults merged with the user's parameters, then the factory."""
+    component: Component = registry.get(kind, config.plugin)
+    params = merge_params(component.defaults, config.params, f"{kind_label(kind)} {config.plugin!r}")
+    return component.factory(params, *args)
+
+
+class TrialLoop:
+    """One trial's state while it runs."""
+
+    def __init__(self, sim: Simulator, global_planner: GlobalPlanner, local_planner: LocalPlanner,
+                 goal: Pose2D, settings: RunSettings, seed: int) -> None:
+        self.sim, self.gp, self.lp = sim, global_planner, local_planner
+        self.goal, self.settings, self.seed = goal, settings, seed
+        self.recorder = TraceRecorder()
+        self.known: KnownMap = sim.known_map()
+        self.replans = 0
+        self.t_goal_received = sim.time
+        self.last_plan_t = -math.inf
+        self.pending: deque[tuple[float, Twist]] = deque()
+
+    def plan(self, obs: Observation, reason: str) -> None:
+        """Plan from the localised pose; replans also mark what the lasers see as occupied."""
+        known = self.known if reason == "initial" else self.known.with_points(obs.scan_points_in_map())
+        started = time.perf_counter()
+        try:
+            path = self.gp.plan(obs.pose, self.goal, known, self.seed + len(self.recorder.plans))
+        except PlanningFailed as exc:
+            raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner: {exc.reason}") from None
+        except Exception as exc:
+            raise TrialEnded(Outcome.ERROR, f"global planner raised {type(exc).__name__}: {exc}") from None
+        self.recorder.plan(PlanRecord(obs.t, path, time.perf_counter() - started, reason))
+        self.last_plan_t = obs.t
+        self.lp.set_plan(path, self.goal, known)
+
+    def replan(self, obs: Observation, reason: str) -> None:
+        if self.replans >= self.settings.max_replans:
+            raise TrialEnded(Outcome.PLANNER_FAILED, f"{reason}; gave up after {self.replans} replans")
+        self.replans += 1
+        self.plan(obs, f"replan: {reason}")
+
+    def command(self, obs: Observation) -> tuple[Twist, float]:
+        """The local planner's command and its compute time (s); faults end the trial."""
+        started = time.perf_counter()
+        try:
+            cmd = self.lp.compute(obs)
+        except PlanningFailed as exc:
+            elapsed = time.perf_counter() - started
+            if self.settings.replan == "never":
+                raise TrialEnded(Outcome.PLANNER_FAILED, f"local planner: {exc.reason}") from None
+            self.replan(obs, f"local planner: {exc.reason}")
+            return Twist(), elapsed
+        except Exception as exc:
+            raise TrialEnded(Outcome.ERROR, f"local planner raised {type(exc).__name__}: {exc}") from None
+        elapsed = time.perf_counter() - started
+        if not isinstance(cmd, Twist):
+            raise TrialEnded(Outcome.ERROR, f"local planner returned {type(cmd).__name__}, not a Twist")
+        if not cmd.is_finite():
+            raise TrialEnded(Outcome.ERROR, f"local planner returned a non-finite command {cmd}")
+        if elapsed > self.settings.planner_budget:
+            raise TrialEnded(
+                Outcome.ERROR,
+                f"local planner took {elapsed:.3f} s, over its budget of {self.settings.planner_budget} s",
+            )
+        return cmd, elapsed
+
+    def delay(self, compute_s: float) -> float:
+        latency = self.settings.latency
+        if latency == "lockstep":
+            return 0.0
+        return compute_s if latency == "measured" else float(latency)
+
+    def run(self) -> TrialOutcome:
+        s = self.settings
+        record_period = 1.0 / s.record_rate
+        self.recorder.sample(self.sim.ground_truth())
+        obs = self.sim.observe()
+        self.plan(obs, "initial")
+        ref_pose, ref_t = self.sim.ground_truth().pose, self.sim.time
+        while True:
+            t = self.sim.time
+            if t - self.t_goal_received >= s.timeout:
+                raise TrialEnded(Outcome.TIMEOUT, f"goal not reached within {s.timeout:g} s")
+            obs = self.sim.observe()
+            if s.replan == "rate" and t - self.last_plan_t >= 1.0 / s.replan_rate:
+                self.replan(obs, "periodic")
+            cmd, compute_s = self.command(obs)
+            self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics())
+            self.pending.append((t + self.delay(compute_s), cmd))
+            for _ in range(s.samples_per_cycle):
+                while self.pending and self.pending[0][0] <= self.sim.time + 1e-9:
+                    self.sim.apply(self.pending.popleft()[1])
+                self.sim.step(record_period)
+                gt = self.sim.ground_truth()
+                self.recorder.sample(gt)
+                if gt.contact:
+                    raise TrialEnded(Outcome.COLLISION, f"collided with {gt.contact} at t={gt.t:.2f} s")
+            if (gt.pose.distance_to(self.goal) <= s.xy_goal_tolerance
+                    and abs(wrap_angle(gt.pose.yaw - self.goal.yaw)) <= s.yaw_goal_tolerance):
+                return TrialOutcome(Outcome.SUCCEEDED, f"goal reached at t={gt.t:.2f} s")
+            if gt.pose.distance_to(ref_pose) >= s.stuck_distance:
+                ref_pose, ref_t = gt.pose, gt.t
+            elif gt.t - ref_t >= s.stuck_window:
+                raise TrialEnded(Outcome.STUCK, f"moved less than {s.stuck_distance} m in {s.stuck_window:g} s")
+
+
+def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None = None) -> TrialResult:
+    """Run one trial and compute its metrics. Faults of components end the trial, never the process;
+    user mistakes (unknown names, bad parameters) raise :class:`~lpbench_core.errors.UserError` first."""
+    wall_start = time.perf_counter()
+    world = registry.world(scenario.world)
+    instance = world.instance(scenario.variant)
+    task = world.task(scenario.task)
+    robot = robot or load_robot(scenario.robot, scenario.payload_mass)
+    metric_names = scenario.metrics if scenario.metrics is not None else tuple(registry.names("metric"))
+    metrics = [(registry.metric(n), build(registry, "metric", ComponentConfig(n))) for n in metric_names]
+    sim: Simulator = build(registry, "simulator", scenario.simulator)
+    global_planner = build(registry, "global_planner", scenario.global_planner, robot)
+    local_planner = build(registry, "local_planner", scenario.local_planner, robot)
+    loop: TrialLoop | None = None
+    try:
+        sim.load(instance, robot, task.start, scenario.seed)
+        loop = TrialLoop(sim, global_planner, local_planner, task.goal, scenario.settings, scenario.seed)
+        outcome = loop.run()
+    except TrialEnded as ended:
+        outcome = ended.outcome
+    except Exception as exc:  # the simulator itself failed: the trial is lost, the process goes on
+        outcome = TrialOutcome(Outcome.ERROR, f"simulator raised {type(exc).__name__}: {exc}")
+    finally:
+        t_end = sim.time if loop else 0.0
+        sim.close()
+    recorder = loop.recorder if loop else TraceRecorder()
+    trace = recorder.freeze(
+        start=task.start,
+        goal=task.goal,
+        outcome=outcome,
+        t_goal_received=loop.t_goal_received if loop else 0.0,
+        t_end=t_end,
+        wall_time_s=time.perf_counter() - wall_start,
+        meta={"replans": loop.replans if loop else 0},
+    )
+    values: dict[str, float] = {}
+    for component, metric in metrics:
+        try:
+            values.update({k: float(v) for k, v in metric.compute(trace).items()})
+        except Exception as exc:
+            values.update({v.name: math.nan for v in component.values})
+            trace.meta.setdefault("metric_errors", []).append(f"{component.name}: {type(exc).__name__}: {exc}")  # type: ignore[union-attr]
+    return TrialResult(scenario, trace, values)
