@@ -48,11 +48,10 @@ class TrialEnded(Exception):
         self.outcome = TrialOutcome(outcome, message)
 
 
-def build(registry: Registry, kind: Any, config: ComponentConfig, *args: Any) -> Any:
-    """Make a component from its config: defaults merged with the user's parameters, then the factory."""
+def resolve(registry: Registry, kind: Any, config: ComponentConfig) -> tuple[Component, dict[str, Any]]:
+    """The component of a config and its parameters (defaults merged with the user's, checked)."""
     component: Component = registry.get(kind, config.plugin)
-    params = merge_params(component.defaults, config.params, f"{kind_label(kind)} {config.plugin!r}")
-    return component.factory(params, *args)
+    return component, merge_params(component.defaults, config.params, f"{kind_label(kind)} {config.plugin!r}")
 
 
 class TrialLoop:
@@ -161,12 +160,16 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
     world = registry.world(scenario.world)
     instance = world.instance(scenario.variant)
     task = world.task(scenario.task)
-    robot = robot or load_robot(scenario.robot, scenario.payload_mass)
     metric_names = scenario.metrics if scenario.metrics is not None else tuple(registry.names("metric"))
-    metrics = [(registry.metric(n), build(registry, "metric", ComponentConfig(n))) for n in metric_names]
-    sim: Simulator = build(registry, "simulator", scenario.simulator)
-    global_planner = build(registry, "global_planner", scenario.global_planner, robot)
-    local_planner = build(registry, "local_planner", scenario.local_planner, robot)
+    local_c, local_p = resolve(registry, "local_planner", scenario.local_planner)
+    global_c, global_p = resolve(registry, "global_planner", scenario.global_planner)
+    sim_c, sim_p = resolve(registry, "simulator", scenario.simulator)
+    metric_components = [registry.metric(n) for n in metric_names]
+    metrics = [(c, c.factory(dict(c.defaults))) for c in metric_components]
+    robot = robot or load_robot(scenario.robot, scenario.payload_mass)
+    local_planner: LocalPlanner = local_c.factory(local_p, robot)
+    global_planner: GlobalPlanner = global_c.factory(global_p, robot)
+    sim: Simulator = sim_c.factory(sim_p)
     loop: TrialLoop | None = None
     try:
         sim.load(instance, robot, task.start, scenario.seed)

@@ -1,0 +1,131 @@
+"""The runner's termination rules and fault handling, with in-test kinematic components."""
+
+from __future__ import annotations
+
+import pytest
+
+from lpbench_core.errors import UserError
+from lpbench_core.outcome import Outcome
+from lpbench_core.registry import Registry
+from lpbench_core.runner import run_trial
+from lpbench_core.scenario import ComponentConfig, RunSettings, Scenario
+
+from .fakes import FAKE
+
+
+@pytest.fixture(scope="module")
+def registry() -> Registry:
+    return Registry.load([FAKE], autoload=False)
+
+
+def scenario(mode: str = "ok", variant: str = "static", task: str = "main", **settings) -> Scenario:
+    return Scenario(
+        world="line", variant=variant, task=task,
+        local_planner=ComponentConfig("gotogoal", {"mode": mode}),
+        global_planner=ComponentConfig("straight"), simulator=ComponentConfig("kinematic"),
+        seed=3, settings=RunSettings(**settings), robot=None, metrics=("travelled_x",),
+    )
+
+
+def test_reaching_the_goal_succeeds_and_records_everything(registry):
+    result = run_trial(scenario(), registry)
+    trace = result.trace
+    assert trace.outcome.outcome is Outcome.SUCCEEDED
+    assert trace.xy[-1] == pytest.approx([6.0, 0.0], abs=0.25)
+    # 80 Hz samples, 20 Hz cycles: four samples per cycle plus the initial one
+    assert len(trace) == 4 * len(trace.cycles["t"]) + 1
+    assert trace.cycles["planner.calls"][-1] == len(trace.cycles["t"])
+    assert trace.cycles["compute_s"].min() >= 0.0
+    assert len(trace.plans) == 1 and trace.plans[0].reason == "initial"
+    assert result.metrics["travelled_x"] == pytest.approx(6.0, abs=0.25)
+    assert trace.sim_time_s == pytest.approx(6.0, abs=0.3)
+
+
+def test_driving_into_an_obstacle_is_a_collision(registry):
+    trace = run_trial(scenario(variant="wall"), registry).trace
+    assert trace.outcome.outcome is Outcome.COLLISION
+    assert "wall" in trace.outcome.message
+    assert trace.xy[-1][0] == pytest.approx(2.9, abs=0.05)
+
+
+def test_timeout(registry):
+    trace = run_trial(scenario(task="far", timeout=2.0), registry).trace
+    assert trace.outcome.outcome is Outcome.TIMEOUT
+    assert trace.sim_time_s == pytest.approx(2.0, abs=0.06)
+
+
+def test_standing_still_is_stuck(registry):
+    trace = run_trial(scenario("stand", stuck_window=1.0), registry).trace
+    assert trace.outcome.outcome is Outcome.STUCK
+    assert trace.sim_time_s == pytest.approx(1.0, abs=0.06)
+
+
+@pytest.mark.parametrize(
+    ("mode", "outcome", "words"),
+    [
+        ("raise", Outcome.ERROR, "local planner raised RuntimeError: boom"),
+        ("nan", Outcome.ERROR, "non-finite command"),
+        ("sleep", Outcome.ERROR, "over its budget of 0.1 s"),
+    ],
+)
+def test_planner_faults_end_the_trial_not_the_process(registry, mode, outcome, words):
+    trace = run_trial(scenario(mode, planner_budget=0.1), registry).trace
+    assert trace.outcome.outcome is outcome
+    assert words in trace.outcome.message
+
+
+def test_local_failure_replans_then_recovers(registry):
+    trace = run_trial(scenario("fail_once"), registry).trace
+    assert trace.outcome.outcome is Outcome.SUCCEEDED
+    assert [p.reason for p in trace.plans] == ["initial", "replan: local planner: blocked"]
+
+
+def test_persistent_local_failure_gives_up_after_max_replans(registry):
+    trace = run_trial(scenario("fail", max_replans=3), registry).trace
+    assert trace.outcome.outcome is Outcome.PLANNER_FAILED
+    assert "gave up after 3 replans" in trace.outcome.message
+    assert len(trace.plans) == 4
+
+
+def test_local_failure_without_replanning_fails_at_once(registry):
+    trace = run_trial(scenario("fail", replan="never"), registry).trace
+    assert trace.outcome.outcome is Outcome.PLANNER_FAILED
+    assert trace.outcome.message == "local planner: blocked"
+
+
+def test_global_planner_failure(registry):
+    sc = scenario()
+    sc = Scenario(**{**sc.__dict__, "global_planner": ComponentConfig("straight", {"fail": True})})
+    trace = run_trial(sc, registry).trace
+    assert trace.outcome.outcome is Outcome.PLANNER_FAILED
+    assert trace.outcome.message == "global planner: no path (asked to fail)"
+    assert trace.global_path is None
+
+
+def test_fixed_latency_delays_the_command(registry):
+    lockstep = run_trial(scenario(), registry).trace
+    delayed = run_trial(scenario(latency=0.1), registry).trace
+    assert delayed.outcome.outcome is Outcome.SUCCEEDED
+    first_move = lambda tr: tr.t[(tr.samples["vx"] > 0).argmax()]  # noqa: E731
+    assert first_move(delayed) - first_move(lockstep) == pytest.approx(0.1, abs=0.013)
+
+
+def test_same_seed_same_trace(registry):
+    a, b = run_trial(scenario(), registry).trace, run_trial(scenario(), registry).trace
+    assert (a.samples["x"] == b.samples["x"]).all()
+
+
+def test_unknown_parameter_is_a_user_error(registry):
+    sc = Scenario(**{**scenario().__dict__, "local_planner": ComponentConfig("gotogoal", {"sped": 1})})
+    with pytest.raises(UserError, match=r"unknown parameter 'sped'; did you mean 'speed'\?"):
+        run_trial(sc, registry)
+
+
+@pytest.mark.parametrize(
+    ("settings", "words"),
+    [({"record_rate": 30.0}, "whole multiple"), ({"replan": "sometimes"}, "unknown replan policy"),
+     ({"latency": "soon"}, "latency must be"), ({"timeout": -1}, "positive number")],
+)
+def test_bad_run_settings(settings, words):
+    with pytest.raises(UserError, match=words):
+        RunSettings(**settings)
