@@ -14,25 +14,27 @@ from typing import Any
 import click
 import numpy as np
 from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
 from . import __version__, checks, results
 from .campaign import load_campaign
 from .components import KINDS
 from .errors import DuplicateComponentError, UserError
-from .executor import run_campaign
+from .executor import DEFAULT_TRIAL_LIMIT_S, DaskExecutor, Executor, LocalExecutor, pending_trials, run_campaign
 from .params import parse_assignments, read_param_file
 from .registry import Registry, kind_label
 from .results import ResultsStore, TrialRecord
 from .runner import run_trial
 from .scenario import ComponentConfig, RunSettings, Scenario
 from .summary import summary_table
+from .worker import registry_for
 
 EXIT_USAGE = 2
 
 
-def _registry() -> Registry:
-    registry = Registry.load()
+def _registry(plugin_modules: tuple[str, ...] = ()) -> Registry:
+    registry = registry_for(plugin_modules)
     for failure in registry.failures:
         click.echo(f"lpbench: warning: {failure}", err=True)
     return registry
@@ -192,20 +194,45 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
 @click.option("--out", type=click.Path(path_type=Path), default=Path("lpbench-out"), show_default=True,
               help="Output folder (results.db, report.html).")
 @click.option("--resume", is_flag=True, help="Run only the trials missing from --out.")
-def run(campaign: Path | None, out: Path, resume: bool) -> None:
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Local worker processes [all cores].")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on a Dask cluster (tcp://host:8786).")
+@click.option("--dask-local", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Start a Dask LocalCluster of N workers and run on it.")
+@click.option("--trial-limit", type=click.FloatRange(min=1.0), default=DEFAULT_TRIAL_LIMIT_S, show_default=True,
+              help="Wall-clock seconds a trial may take before it is killed and recorded as an error.")
+@click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
+              help="Also load this importable module as a plugin (repeatable).")
+def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, scheduler: str | None,
+        dask_local: int | None, trial_limit: float, plugin_modules: tuple[str, ...]) -> None:
     """Run a campaign (default: the built-in quick campaign) and print its summary."""
-    registry = _registry()
+    if scheduler and dask_local:
+        raise click.UsageError("--scheduler and --dask-local exclude each other")
+    registry = _registry(plugin_modules)
     spec = load_campaign(campaign, registry)
     console = Console(stderr=True)
     with ResultsStore(out) as store:
-        total = len(spec.trials)
+        todo = len(pending_trials(spec, store, resume))
+        executor: Executor = DaskExecutor(scheduler, dask_local) if scheduler or dask_local else LocalExecutor(workers)
+        failed = 0
+        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("failed {task.fields[failed]}"),
+                   TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+        try:
+            with Progress(*columns, console=console, transient=False) as bar:
+                task = bar.add_task(spec.name, total=todo, failed=0)
 
-        def progress(planned: Any, record: TrialRecord) -> None:
-            console.print(f"[{planned.key}] {record.outcome.outcome.value}: {record.outcome.message}")
+                def progress(planned: Any, record: TrialRecord) -> None:
+                    nonlocal failed
+                    failed += not record.trace.succeeded
+                    if not record.trace.succeeded:
+                        bar.console.print(f"{planned.key}: {record.outcome.outcome.value}: {record.outcome.message}")
+                    bar.update(task, advance=1, failed=failed)
 
-        done = run_campaign(spec, registry, store, resume=resume, progress=progress)
+                done = run_campaign(spec, registry, store, executor, resume=resume, limit_s=trial_limit,
+                                    plugin_modules=plugin_modules, progress=progress)
+        finally:
+            executor.close()
     console.print(f"{done.ran} trials run ({done.failed} did not succeed), {done.skipped} already stored, "
-                  f"{total} in the campaign; results in {out / results.DB_NAME}")
+                  f"{len(spec.trials)} in the campaign; results in {out / results.DB_NAME}")
     _print_summary(out, as_json=False)
 
 

@@ -13,10 +13,10 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .components import Component
+from .components import Component, MetricComponent
 from .errors import PlanningFailed
 from .geometry import Pose2D, Twist, wrap_angle
-from .interfaces import GlobalPlanner, LocalPlanner, Simulator
+from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
 from .observation import Observation
 from .outcome import Outcome, TrialOutcome
@@ -160,12 +160,10 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
     world = registry.world(scenario.world)
     instance = world.instance(scenario.variant)
     task = world.task(scenario.task)
-    metric_names = scenario.metrics if scenario.metrics is not None else tuple(registry.names("metric"))
     local_c, local_p = resolve(registry, "local_planner", scenario.local_planner)
     global_c, global_p = resolve(registry, "global_planner", scenario.global_planner)
     sim_c, sim_p = resolve(registry, "simulator", scenario.simulator)
-    metric_components = [registry.metric(n) for n in metric_names]
-    metrics = [(c, c.factory(dict(c.defaults))) for c in metric_components]
+    metrics = build_metrics(registry, scenario.metrics)
     robot = robot or load_robot(scenario.robot, scenario.payload_mass)
     local_planner: LocalPlanner = local_c.factory(local_p, robot)
     global_planner: GlobalPlanner = global_c.factory(global_p, robot)
@@ -192,11 +190,32 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
         wall_time_s=time.perf_counter() - wall_start,
         meta={"replans": loop.replans if loop else 0},
     )
+    return TrialResult(scenario, trace, compute_metrics(trace, metrics))
+
+
+def build_metrics(registry: Registry, names: tuple[str, ...] | None) -> list[tuple[MetricComponent, Metric]]:
+    """The metrics of ``names`` (every registered one when ``None``), built with their defaults."""
+    chosen = names if names is not None else tuple(registry.names("metric"))
+    return [(c, c.factory(dict(c.defaults))) for c in map(registry.metric, chosen)]
+
+
+def compute_metrics(trace: Trace, metrics: list[tuple[MetricComponent, Metric]]) -> dict[str, float]:
+    """Every metric's values on ``trace``; a metric that raises gives NaN and a note in ``trace.meta``."""
     values: dict[str, float] = {}
     for component, metric in metrics:
         try:
             values.update({k: float(v) for k, v in metric.compute(trace).items()})
         except Exception as exc:
             values.update({v.name: math.nan for v in component.values})
-            trace.meta.setdefault("metric_errors", []).append(f"{component.name}: {type(exc).__name__}: {exc}")  # type: ignore[union-attr]
-    return TrialResult(scenario, trace, values)
+            errors = trace.meta.setdefault("metric_errors", [])
+            assert isinstance(errors, list)
+            errors.append(f"{component.name}: {type(exc).__name__}: {exc}")
+    return values
+
+
+def lost_trial(scenario: Scenario, registry: Registry, message: str, wall_time_s: float) -> TrialResult:
+    """The result of a trial whose process was cut off or died: an empty trace with outcome ``error``."""
+    task = registry.world(scenario.world).task(scenario.task)
+    trace = TraceRecorder().freeze(start=task.start, goal=task.goal, outcome=TrialOutcome(Outcome.ERROR, message),
+                                   t_goal_received=0.0, t_end=0.0, wall_time_s=wall_time_s)
+    return TrialResult(scenario, trace, compute_metrics(trace, build_metrics(registry, scenario.metrics)))

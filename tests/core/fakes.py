@@ -7,10 +7,12 @@ real engines in their own test folders.
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
 
+from lpbench_core import scenes
 from lpbench_core.components import (
     GlobalPlannerComponent,
     LocalPlannerComponent,
@@ -25,7 +27,6 @@ from lpbench_core.hookspecs import hookimpl
 from lpbench_core.maps import KnownMap
 from lpbench_core.observation import GroundTruth, Observation
 from lpbench_core.plugins import PluginInfo
-from lpbench_core import scenes
 from lpbench_core.worlds import parse_world
 
 
@@ -94,6 +95,8 @@ class GoToGoal:
             return Twist(float("nan"), 0.0)
         if self.mode == "sleep":
             time.sleep(0.3)
+        if self.mode == "hang":
+            time.sleep(3600)
         if self.mode == "fail_once" and self.plans < 2:
             raise PlanningFailed("blocked")
         if self.mode == "fail":
@@ -126,27 +129,29 @@ LINE = parse_world({
 })
 
 
-class FakePlugin:
-    @hookimpl
-    def lpbench_simulators(self):
-        return [SimulatorComponent("kinematic", KinematicSim, "unicycle", {"physics_rate": 100.0})]
-
-    @hookimpl
-    def lpbench_global_planners(self):
-        return [GlobalPlannerComponent("straight", StraightLine, "a straight line", {"fail": False})]
-
-    @hookimpl
-    def lpbench_local_planners(self):
-        return [LocalPlannerComponent("gotogoal", GoToGoal, "drive at the goal", {"mode": "ok", "speed": 1.0})]
-
-    @hookimpl
-    def lpbench_metrics(self):
-        return [MetricComponent("travelled_x", TravelledX, "x displacement",
-                                values=(MetricValue("travelled_x", "m", "none"),))]
-
-    @hookimpl
-    def lpbench_worlds(self):
-        return [WorldComponent("line", lambda: LINE, "a line")]
+@hookimpl
+def lpbench_simulators():
+    return [SimulatorComponent("kinematic", KinematicSim, "unicycle", {"physics_rate": 100.0})]
 
 
-FAKE = (FakePlugin(), PluginInfo("fakes", "lpbench-test-fakes", "0"))
+@hookimpl
+def lpbench_global_planners():
+    return [GlobalPlannerComponent("straight", StraightLine, "a straight line", {"fail": False})]
+
+
+@hookimpl
+def lpbench_local_planners():
+    return [LocalPlannerComponent("gotogoal", GoToGoal, "drive at the goal", {"mode": "ok", "speed": 1.0})]
+
+
+@hookimpl
+def lpbench_metrics():
+    return [MetricComponent("travelled_x", TravelledX, "x displacement", values=(MetricValue("travelled_x", "m", "none"),))]
+
+
+@hookimpl
+def lpbench_worlds():
+    return [WorldComponent("line", lambda: LINE, "a line")]
+
+
+FAKE = (sys.modules[__name__], PluginInfo("fakes", "lpbench-test-fakes", "0"))
