@@ -27,7 +27,7 @@ from .registry import Registry, kind_label
 from .results import ResultsStore, TrialRecord
 from .runner import run_trial
 from .scenario import ComponentConfig, RunSettings, Scenario
-from .summary import summary_table
+from .summary import HEADLINE, SIGNIFICANCE, format_cell, summarise
 from .worker import registry_for
 
 EXIT_USAGE = 2
@@ -81,7 +81,7 @@ def plugins(as_json: bool) -> None:
     for kind in KINDS:
         for entry in data[kind]:
             table.add_row(kind_label(kind), entry["name"], entry["distribution"], entry["version"], entry["description"])
-    Console().print(table)
+    _console().print(table)
 
 
 @cli.command()
@@ -108,7 +108,7 @@ def worlds(as_json: bool) -> None:
     for w in data:
         tasks = ", ".join(f"{t['name']} ({t['route_length']} m)" for t in w["tasks"])
         table.add_row(w["name"], ", ".join(w["variants"]), tasks, w["description"])
-    Console().print(table)
+    _console().print(table)
 
 
 def trial_summary(record: TrialRecord) -> dict[str, Any]:
@@ -186,7 +186,7 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
     table = Table("metric", "value")
     for name, value in summary["metrics"].items():
         table.add_row(name, "—" if value is None else f"{value:.4g}")
-    Console().print(table)
+    _console().print(table)
 
 
 @cli.command()
@@ -209,7 +209,7 @@ def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, sch
         raise click.UsageError("--scheduler and --dask-local exclude each other")
     registry = _registry(plugin_modules)
     spec = load_campaign(campaign, registry)
-    console = Console(stderr=True)
+    console = _console(stderr=True)
     with ResultsStore(out) as store:
         todo = len(pending_trials(spec, store, resume))
         executor: Executor = DaskExecutor(scheduler, dask_local) if scheduler or dask_local else LocalExecutor(workers)
@@ -236,27 +236,50 @@ def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, sch
     _print_summary(out, as_json=False)
 
 
-def _print_summary(folder: Path, as_json: bool) -> None:
+def _console(stderr: bool = False) -> Console:
+    """A console that wraps at the terminal's width, or never truncates when output goes to a file."""
+    stream = sys.stderr if stderr else sys.stdout
+    return Console(stderr=stderr, width=None if stream.isatty() else 400)
+
+
+def _print_summary(folder: Path, as_json: bool, metrics: tuple[str, ...] = HEADLINE) -> None:
     with results.open(folder) as stored:
-        table = summary_table(stored)
+        summary = summarise(stored, metrics)
     if as_json:
-        click.echo(table.to_json(orient="records", indent=2))
+        _echo_json(summary.to_json_dict())
         return
-    if table.empty:
+    if summary.empty:
         click.echo("no trials stored")
         return
-    out = Table(*[str(c) for c in table.columns])
-    for row in table.itertuples(index=False):
-        out.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in row])
-    Console().print(out)
+    console = _console()
+    table = Table("scenario", *[f"{m} {p}" for m in summary.metrics for p in summary.planners],
+                  title="mean ±95% CI half-width (successful/all trials)")
+    for scenario in summary.scenarios:
+        table.add_row(scenario, *[format_cell(summary.cell(scenario, p, m))
+                                  for m in summary.metrics for p in summary.planners])
+    console.print(table)
+    outcomes = Table(*[str(c) for c in summary.outcomes.columns], title="outcomes")
+    for row in summary.outcomes.itertuples(index=False):
+        outcomes.add_row(*map(str, row))
+    console.print(outcomes)
+    if len(summary.pairs):
+        significant = summary.pairs[summary.pairs.p_value < SIGNIFICANCE]
+        pairs = Table("scenario", "metric", "a", "b", "median a-b", "p", "effect",
+                      title=f"paired differences with p < {SIGNIFICANCE} (Wilcoxon signed-rank)")
+        for row in significant.itertuples(index=False):
+            pairs.add_row(row.scenario, row.metric, row.a, row.b, f"{row.median_difference:.4g}",
+                          f"{row.p_value:.3g}", f"{row.effect:+.2f}")
+        console.print(pairs)
 
 
 @cli.command()
 @click.argument("folder", type=click.Path(path_type=Path))
+@click.option("--metric", "metrics", multiple=True, metavar="NAME",
+              help="A metric value to show (repeatable) [the paper's Table I columns].")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
-def show(folder: Path, as_json: bool) -> None:
-    """Summarise the trials stored in FOLDER per scenario and planner."""
-    _print_summary(folder, as_json)
+def show(folder: Path, metrics: tuple[str, ...], as_json: bool) -> None:
+    """Summarise FOLDER's trials in the paper's Table I layout, with outcome counts and paired tests."""
+    _print_summary(folder, as_json, metrics or HEADLINE)
 
 
 @cli.command()

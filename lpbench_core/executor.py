@@ -21,7 +21,7 @@ from .campaign import Campaign, PlannedTrial
 from .errors import UserError
 from .registry import Registry
 from .results import ResultsStore, TrialRecord
-from .runner import TrialResult, lost_trial
+from .runner import TrialResult, lost_trial, run_trial
 from .worker import TrialJob
 
 DEFAULT_TRIAL_LIMIT_S = 900.0
@@ -68,6 +68,22 @@ class Executor(Protocol):
                 ) -> Iterator[tuple[PlannedTrial, TrialResult | Lost]]: ...
 
     def close(self) -> None: ...
+
+
+class InProcessExecutor:
+    """Trials one after another in this process, without isolation: for debugging and for API users who
+    want a trial's exceptions in their own debugger."""
+
+    def __init__(self, registry: Registry) -> None:
+        self.registry = registry
+
+    def results(self, jobs: list[tuple[PlannedTrial, TrialJob]], limit_s: float
+                ) -> Iterator[tuple[PlannedTrial, TrialResult | Lost]]:
+        for planned, job in jobs:
+            yield planned, run_trial(job.scenario, self.registry)
+
+    def close(self) -> None:
+        pass
 
 
 class LocalExecutor:
