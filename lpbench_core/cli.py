@@ -146,11 +146,14 @@ def trial_summary(record: TrialRecord) -> dict[str, Any]:
 @click.option("--params", "params_file", type=click.Path(path_type=Path), default=None,
               help="Local-planner parameter file (nav2 / teb YAML accepted).")
 @click.option("--out", type=click.Path(path_type=Path), default=None, help="Store the trial in DIR/results.db.")
+@click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
+              help="Also load this importable module as a plugin (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 def trial(world: str, variant: str, task: str | None, planner: str, global_planner: str, simulator: str, seed: int,
-          assignments: tuple[str, ...], params_file: Path | None, out: Path | None, as_json: bool) -> None:
-    """Run one trial."""
-    registry = _registry()
+          assignments: tuple[str, ...], params_file: Path | None, out: Path | None, plugin_modules: tuple[str, ...],
+          as_json: bool) -> None:
+    """Run one trial in this process."""
+    registry = _registry(plugin_modules)
     values = parse_assignments(assignments)
     groups: dict[str, dict[str, Any]] = {"": {}, "sim": {}, "global": {}, "run": {}}
     for key, value in values.items():
