@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import UnknownComponentError, UserError
 from .files import read_yaml
-from .geometry import FloatArray, Pose2D
+from .geometry import FloatArray, Pose2D, wrap_angle
 from .names import unknown_name_message
 
 SHAPES = ("box", "cylinder")
@@ -168,7 +168,8 @@ def _obstacle(entry: Mapping[str, Any], mapped_default: bool) -> Obstacle:
     shape = entry.get("shape", "box")
     if shape not in SHAPES:
         raise UserError(f"obstacle {entry.get('id')!r}: shape must be one of {', '.join(SHAPES)}, not {shape!r}")
-    x, y = entry["center"][:2]
+    waypoints = tuple((float(p[0]), float(p[1])) for p in entry.get("waypoints", ()))
+    x, y = entry["center"][:2] if "center" in entry else waypoints[0]
     if shape == "cylinder":
         height = float(entry.get("height", DEFAULT_HEIGHT))
         radius = float(entry["radius"])
@@ -184,11 +185,11 @@ def _obstacle(entry: Mapping[str, Any], mapped_default: bool) -> Obstacle:
         shape=shape,
         x=float(x),
         y=float(y),
-        yaw=float(entry.get("yaw", 0.0)),
+        yaw=float(wrap_angle(float(entry.get("yaw", 0.0)))),
         size=size,
         radius=radius,
         mapped=bool(entry.get("mapped", mapped_default)),
-        waypoints=tuple((float(p[0]), float(p[1])) for p in entry.get("waypoints", ())),
+        waypoints=waypoints,
         speed=float(entry.get("speed", 0.0)),
         loop=bool(entry.get("loop", True)),
     )
@@ -210,6 +211,24 @@ def _expand(entries: Iterable[Mapping[str, Any]], mapped_default: bool) -> list[
     return out
 
 
+def _pose(values: list[float]) -> Pose2D:
+    """A task pose [x, y, yaw] with the heading wrapped into [-pi, pi)."""
+    x, y, *rest = map(float, values)
+    return Pose2D(x, y, float(wrap_angle(rest[0])) if rest else 0.0)
+
+
+def _arm_trajectory(entry: Mapping[str, Any], where: str) -> ArmTrajectory:
+    times = tuple(float(t) for t in entry["times"])
+    joints = tuple(tuple(float(q) for q in row) for row in entry["joints"])
+    if len(times) != len(joints) or len(times) < 1:
+        raise UserError(f"{where}: arm_trajectory needs as many joint rows as times")
+    if any(b <= a for a, b in zip(times, times[1:])):
+        raise UserError(f"{where}: arm_trajectory times must increase")
+    if len({len(row) for row in joints}) != 1:
+        raise UserError(f"{where}: every arm_trajectory row needs the same number of joints")
+    return ArmTrajectory(times, joints)
+
+
 def parse_world(data: Mapping[str, Any], source: FsPath | None = None) -> World:
     """Build a :class:`World` from the mapping of a world file."""
     where = str(source) if source else data.get("name", "world")
@@ -222,8 +241,8 @@ def parse_world(data: Mapping[str, Any], source: FsPath | None = None) -> World:
         tasks = tuple(
             Task(
                 name=str(t["name"]),
-                start=Pose2D(*map(float, t["start"])),
-                goal=Pose2D(*map(float, t["goal"])),
+                start=_pose(t["start"]),
+                goal=_pose(t["goal"]),
                 route_length=float(t["route_length"]) if "route_length" in t else None,
             )
             for t in data["tasks"]
@@ -233,15 +252,21 @@ def parse_world(data: Mapping[str, Any], source: FsPath | None = None) -> World:
         variants: dict[str, Variant] = {"static": Variant("static", "the map is the world")}
         for name, v in (data.get("variants") or {}).items():
             v = v or {}
+            added = tuple(_expand(v.get("add", ()), mapped_default=False))
+            removed = tuple(str(i) for i in v.get("remove", ()))
+            clash = sorted({o.id for o in added} & set(ids))
+            missing = sorted(set(removed) - set(ids))
+            if clash:
+                raise UserError(f"variant {name!r} adds obstacles whose ids the scene already has: {', '.join(clash)}")
+            if missing:
+                raise UserError(f"variant {name!r} removes obstacles that do not exist: {', '.join(missing)}")
             arm = v.get("arm_trajectory")
             variants[name] = Variant(
                 name=name,
                 description=str(v.get("description", "")),
-                add=tuple(_expand(v.get("add", ()), mapped_default=False)),
-                remove=tuple(v.get("remove", ())),
-                arm_trajectory=ArmTrajectory(tuple(arm["times"]), tuple(map(tuple, arm["joints"])))
-                if arm
-                else None,
+                add=added,
+                remove=removed,
+                arm_trajectory=_arm_trajectory(arm, f"variant {name!r}") if arm else None,
             )
         return World(
             name=str(data["name"]),
