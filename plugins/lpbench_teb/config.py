@@ -1,0 +1,161 @@
+"""Parameters of the TEB planner: the flat defaults the core validates against, and their typed view.
+
+Names and defaults are those of teb_local_planner (its ROS wiki / ``teb_config.h``), so a teb YAML file
+carries over, with these exceptions:
+
+- the robot limits default to the MiR100 of the benchmarked paper (``max_vel_x`` 1.0 m/s,
+  ``max_vel_x_backwards`` 0.2 m/s, ``max_vel_theta`` 1.5 rad/s, ``acc_lim_x`` 2.0 m/s²,
+  ``acc_lim_theta`` 2.5 rad/s²) instead of teb's 0.4 / 0.2 / 0.3 / 0.5 / 0.5;
+- ``footprint_model.line_start`` / ``line_end`` default to ``None``: the line is then derived from the
+  robot's footprint (see :mod:`lpbench_teb.footprint`);
+- ``obstacles_per_pose`` and the ``ipopt.*`` keys are lpbench's own: the number of nearest scan points
+  each band pose is kept away from, and the IPOPT settings of one solve.
+
+This module imports nothing heavy: ``plugin.py`` reads :data:`DEFAULTS` at registration time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from lpbench_core.errors import UserError
+
+FOOTPRINT_TYPES = ("point", "circular", "line", "two_circles")
+HESSIAN_APPROXIMATIONS = ("exact", "limited-memory")
+
+DEFAULTS: dict[str, Any] = {
+    # Trajectory
+    "teb_autosize": True,
+    "dt_ref": 0.3,
+    "dt_hysteresis": 0.1,
+    "min_samples": 3,
+    "max_samples": 500,
+    "global_plan_overwrite_orientation": True,
+    "global_plan_viapoint_sep": -1.0,
+    "via_points_ordered": False,
+    "max_global_plan_lookahead_dist": 3.0,
+    "force_reinit_new_goal_dist": 1.0,
+    "force_reinit_new_goal_angular": 0.5 * math.pi,
+    "feasibility_check_no_poses": 5,
+    # Robot (MiR100 limits, see the module docstring)
+    "max_vel_x": 1.0,
+    "max_vel_x_backwards": 0.2,
+    "max_vel_theta": 1.5,
+    "acc_lim_x": 2.0,
+    "acc_lim_theta": 2.5,
+    "min_turning_radius": 0.0,
+    "footprint_model.type": "line",
+    "footprint_model.radius": 0.2,
+    "footprint_model.line_start": None,
+    "footprint_model.line_end": None,
+    "footprint_model.front_offset": 0.2,
+    "footprint_model.front_radius": 0.2,
+    "footprint_model.rear_offset": 0.2,
+    "footprint_model.rear_radius": 0.2,
+    # Goal tolerance
+    "xy_goal_tolerance": 0.2,
+    "yaw_goal_tolerance": 0.2,
+    "free_goal_vel": False,
+    # Obstacles
+    "min_obstacle_dist": 0.5,
+    "inflation_dist": 0.6,
+    "include_costmap_obstacles": True,
+    "costmap_obstacles_behind_robot_dist": 1.5,
+    "obstacle_poses_affected": 25,
+    "obstacle_association_cutoff_factor": 5.0,
+    "obstacles_per_pose": 4,
+    # Optimization
+    "no_inner_iterations": 5,
+    "no_outer_iterations": 4,
+    "penalty_epsilon": 0.1,
+    "weight_max_vel_x": 2.0,
+    "weight_max_vel_theta": 1.0,
+    "weight_acc_lim_x": 1.0,
+    "weight_acc_lim_theta": 1.0,
+    "weight_kinematics_nh": 1000.0,
+    "weight_kinematics_forward_drive": 1.0,
+    "weight_kinematics_turning_radius": 1.0,
+    "weight_optimaltime": 1.0,
+    "weight_shortest_path": 0.0,
+    "weight_obstacle": 50.0,
+    "weight_inflation": 0.1,
+    "weight_viapoint": 1.0,
+    # IPOPT (lpbench)
+    "ipopt.max_cpu_time": 0.5,
+    "ipopt.hessian_approximation": "exact",
+}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Drive limits the band is penalised against: m/s, rad/s, m/s², rad/s², m."""
+
+    max_vel_x: float
+    max_vel_x_backwards: float
+    max_vel_theta: float
+    acc_lim_x: float
+    acc_lim_theta: float
+    min_turning_radius: float
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Penalty weights of the objective (teb's ``weight_*``)."""
+
+    max_vel_x: float
+    max_vel_theta: float
+    acc_lim_x: float
+    acc_lim_theta: float
+    kinematics_nh: float
+    kinematics_forward_drive: float
+    kinematics_turning_radius: float
+    optimaltime: float
+    shortest_path: float
+    obstacle: float
+    inflation: float
+    viapoint: float
+
+
+@dataclass(frozen=True)
+class TebConfig:
+    """The typed, checked view of a parameter dict (see :data:`DEFAULTS` for names and units)."""
+
+    params: Mapping[str, Any]
+    limits: Limits
+    weights: Weights
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> TebConfig:
+        merged = {**DEFAULTS, **params}
+        _check(merged)
+        limits = Limits(*(float(merged[f]) for f in Limits.__dataclass_fields__))
+        weights = Weights(*(float(merged[f"weight_{f}"]) for f in Weights.__dataclass_fields__))
+        return cls(merged, limits, weights)
+
+    def __getitem__(self, key: str) -> Any:
+        return self.params[key]
+
+
+def _check(p: Mapping[str, Any]) -> None:
+    positive = ("dt_ref", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "max_global_plan_lookahead_dist")
+    for key in positive:
+        if not float(p[key]) > 0.0:
+            raise UserError(f"teb: {key} must be positive, got {p[key]}")
+    if not 0.0 <= float(p["dt_hysteresis"]) < float(p["dt_ref"]):
+        raise UserError(f"teb: dt_hysteresis must be in [0, dt_ref), got {p['dt_hysteresis']}")
+    if not 3 <= int(p["min_samples"]) <= int(p["max_samples"]):
+        raise UserError("teb: need 3 <= min_samples <= max_samples")
+    for key in ("no_inner_iterations", "no_outer_iterations", "obstacles_per_pose"):
+        if int(p[key]) < 1:
+            raise UserError(f"teb: {key} must be at least 1, got {p[key]}")
+    if p["footprint_model.type"] not in FOOTPRINT_TYPES:
+        raise UserError(
+            f"teb: footprint_model.type {p['footprint_model.type']!r} is not supported; "
+            f"choose one of: {', '.join(FOOTPRINT_TYPES)}"
+        )
+    if p["ipopt.hessian_approximation"] not in HESSIAN_APPROXIMATIONS:
+        raise UserError(f"teb: ipopt.hessian_approximation must be one of {', '.join(HESSIAN_APPROXIMATIONS)}")
+    if float(p["ipopt.max_cpu_time"]) <= 0.0:
+        raise UserError("teb: ipopt.max_cpu_time must be positive")

@@ -1,0 +1,81 @@
+"""How the band sees the robot's body, and the exact footprint test of the feasibility check.
+
+The optimiser keeps each band pose's *footprint model* ``min_obstacle_dist`` away from every associated
+obstacle point, as teb's ``footprint_model`` does. Every teb model except the polygon is a set of
+capsules in ``base_link`` — a segment from ``a`` to ``b`` grown by radius ``r`` — whose distance to a point
+is ``|point - segment| - r``:
+
+- ``point``: one capsule of zero length and radius (the ``base_link`` origin);
+- ``circular``: one zero-length capsule of ``footprint_model.radius``;
+- ``line``: the segment ``line_start`` → ``line_end`` with radius 0 (clearance is measured from the line);
+- ``two_circles``: zero-length capsules at ``front_offset`` and ``-rear_offset`` on x with their radii.
+
+Default for lpbench's robot (0.90 m x 0.586 m MiR100 base): ``line`` along the base's long axis, from
+``x_min + w/2`` to ``x_max - w/2`` (±0.157 m), so with teb's ``min_obstacle_dist`` 0.5 m the long sides and
+the ends keep 0.5 - 0.293 = 0.207 m and the corners about 0.09 m of clearance. The collision test of
+the first poses (:func:`footprint_collides`) always uses the robot's true polygon.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from lpbench_core.geometry import FloatArray, Footprint
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A segment ``a`` → ``b`` (m, ``base_link``) grown by radius ``r`` (m)."""
+
+    a: tuple[float, float]
+    b: tuple[float, float]
+    r: float = 0.0
+
+
+def footprint_model(params: Mapping[str, Any], footprint: Footprint) -> tuple[Capsule, ...]:
+    """The capsules of ``footprint_model.*`` in ``params``; a line without endpoints follows ``footprint``."""
+    kind = params["footprint_model.type"]
+    if kind == "point":
+        return (Capsule((0.0, 0.0), (0.0, 0.0)),)
+    if kind == "circular":
+        return (Capsule((0.0, 0.0), (0.0, 0.0), float(params["footprint_model.radius"])),)
+    if kind == "two_circles":
+        front, rear = float(params["footprint_model.front_offset"]), -float(params["footprint_model.rear_offset"])
+        return (
+            Capsule((front, 0.0), (front, 0.0), float(params["footprint_model.front_radius"])),
+            Capsule((rear, 0.0), (rear, 0.0), float(params["footprint_model.rear_radius"])),
+        )
+    start, end = params["footprint_model.line_start"], params["footprint_model.line_end"]
+    if start is None or end is None:
+        start, end = _long_axis(footprint)
+    return (Capsule((float(start[0]), float(start[1])), (float(end[0]), float(end[1]))),)
+
+
+def _long_axis(footprint: Footprint) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The centre line of the footprint's bounding box, shortened by half its width at both ends."""
+    lo, hi = footprint.vertices.min(axis=0), footprint.vertices.max(axis=0)
+    half_width = (hi[1] - lo[1]) / 2.0
+    y = float(lo[1] + half_width)
+    x0, x1 = lo[0] + half_width, hi[0] - half_width
+    if x0 > x1:
+        x0 = x1 = (lo[0] + hi[0]) / 2.0
+    return (float(x0), y), (float(x1), y)
+
+
+def footprint_collides(footprint: Footprint, poses: FloatArray, points: FloatArray) -> np.ndarray:
+    """For each pose (K, 3: x, y, theta in ``map``), whether any of the (M, 2) map points lies inside the
+    footprint polygon placed there (boundary counts as inside)."""
+    poses = np.atleast_2d(poses)
+    if len(points) == 0:
+        return np.zeros(len(poses), dtype=bool)
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    rel = points[None, :, :] - poses[:, None, :2]
+    local_x = c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1]
+    local_y = -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]
+    v = footprint.vertices
+    edge = np.roll(v, -1, axis=0) - v
+    cross = edge[:, 0] * (local_y[..., None] - v[:, 1]) - edge[:, 1] * (local_x[..., None] - v[:, 0])
+    return (cross >= 0.0).all(axis=-1).any(axis=-1)

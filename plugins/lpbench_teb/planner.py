@@ -1,0 +1,264 @@
+"""The TEB local planner: one band, re-optimised every cycle from the last one.
+
+Each :meth:`TebPlanner.compute`:
+
+1. advances along the global path and takes the local goal ``max_global_plan_lookahead_dist`` ahead
+   (or the task's goal when nearer);
+2. re-anchors the previous band at the robot's pose and the new local goal (warm start), or builds a
+   new one along the path when there is none or the goal jumped by more than
+   ``force_reinit_new_goal_dist`` / ``force_reinit_new_goal_angular``;
+3. runs up to ``no_outer_iterations`` rounds (four times as many for a fresh band) of resize
+   (``dt_ref`` ± ``dt_hysteresis``) → associate scan points → IPOPT solve of at most
+   ``no_inner_iterations`` iterations and ``ipopt.max_cpu_time`` s, stopping early once a solve
+   converges and the band needs no resizing. The time limit is a safety net: a solve it cuts short
+   depends on the machine's speed, which the iteration limit alone would not;
+4. checks the first ``feasibility_check_no_poses`` poses after the start for footprint collisions with
+   the scan; a failed solve or a colliding band is retried once from a fresh band, then
+   :class:`~lpbench_core.errors.PlanningFailed` is raised;
+5. commands the velocity of the band's first interval, clipped to the limits.
+
+Everything is in ``map`` except the command, which is in ``base_link``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from lpbench_core.errors import PlanningFailed
+from lpbench_core.geometry import FloatArray, Path, Pose2D, Twist, wrap_angle
+from lpbench_core.maps import KnownMap
+from lpbench_core.observation import Observation
+from lpbench_core.robot import RobotModel
+
+from .band import Band
+from .config import TebConfig
+from .footprint import footprint_collides, footprint_model
+from .obstacles import ObstacleField
+from .problem import FAILED, SOLVED, ProblemSpec, Solution, band_problem
+from .route import LocalPlan, Route
+
+DIAGNOSTICS = (
+    "status", "iterations", "cost", "band_size", "band_duration", "obstacles", "solve_time", "reinitialised",
+    "goal_reached",
+)
+FRESH_BAND_ROUNDS = 4
+"""Factor on the optimisation rounds of a band built afresh (first cycle, goal jump, retry)."""
+PROGRESS_WINDOW = 2.0
+"""How far (m of arc) ahead of its last progress the robot is searched for on the global path."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """The result of optimising one band in one cycle: the last solve and totals over its rounds."""
+
+    solution: Solution
+    iterations: int
+    solve_time: float
+    obstacles: int
+
+
+class TebPlanner:
+    """Timed elastic band local planner (Rösmann et al.) solved with IPOPT through CasADi."""
+
+    def __init__(self, config: TebConfig, robot: RobotModel) -> None:
+        self.config = config
+        self.robot = robot
+        self.limits = config.limits
+        self.spec = ProblemSpec(
+            limits=config.limits,
+            weights=config.weights,
+            penalty_epsilon=float(config["penalty_epsilon"]),
+            min_obstacle_dist=float(config["min_obstacle_dist"]),
+            inflation_dist=float(config["inflation_dist"]),
+            footprint=footprint_model(config.params, robot.footprint),
+            obstacles_per_pose=int(config["obstacles_per_pose"]),
+            max_iter=int(config["no_inner_iterations"]),
+            max_cpu_time=float(config["ipopt.max_cpu_time"]),
+            hessian_approximation=str(config["ipopt.hessian_approximation"]),
+        )
+        for size in self.expected_sizes():
+            band_problem(self.spec, size)
+        self._route: Route | None = None
+        self._band: Band | None = None
+        self._diagnostics: dict[str, float] = {}
+        self.last_band: FloatArray | None = None
+
+    # -- LocalPlanner -------------------------------------------------------------------------------
+
+    def set_plan(self, path: Path, goal: Pose2D, known_map: KnownMap) -> None:
+        """Follow ``path`` to ``goal`` (``map``); the band is kept unless the goal moved far (teb's reinit)."""
+        previous = self._route.goal if self._route else None
+        self._route = Route(path, goal, bool(self.config["global_plan_overwrite_orientation"]))
+        if previous is not None and self._goal_jumped(previous, goal):
+            self._band = None
+
+    def compute(self, obs: Observation) -> Twist:
+        if self._route is None:
+            raise PlanningFailed("TEB has no global plan")
+        start = obs.pose
+        if self._reached(start):
+            self._diagnostics = dict.fromkeys(DIAGNOSTICS, 0.0) | {"cost": math.nan, "goal_reached": 1.0}
+            return Twist()
+        cfg = self.config
+        self._route.advance(start, PROGRESS_WINDOW)
+        local = self._route.local_plan(
+            float(cfg["max_global_plan_lookahead_dist"]),
+            float(cfg["dt_ref"]) * self.limits.max_vel_x,
+            float(cfg["global_plan_viapoint_sep"]),
+        )
+        points = obs.scan_points_in_map()
+        cutoff = float(cfg["obstacle_association_cutoff_factor"]) * float(cfg["min_obstacle_dist"])
+        sensed = ObstacleField(points, start, math.inf, cutoff)
+        planning = ObstacleField(
+            points if cfg["include_costmap_obstacles"] else np.empty((0, 2)),
+            start,
+            float(cfg["costmap_obstacles_behind_robot_dist"]),
+            cutoff,
+        )
+        velocity = (obs.velocity.vx, obs.velocity.wz)
+        warm = self._band is not None and not self._goal_jumped(Pose2D(*self._band.poses[-1]), local.goal)
+        band = self._band.moved_to(start, local.goal) if warm else self._fresh_band(start, local)
+        outcome = self._optimise(band, velocity, local, planning, fresh=not warm)
+        problem = self._problem_with(outcome, sensed)
+        if problem and warm:
+            outcome = self._optimise(self._fresh_band(start, local), velocity, local, planning, fresh=True)
+            problem = self._problem_with(outcome, sensed)
+        self._record(outcome, reinitialised=bool(problem) or not warm)
+        if problem:
+            self._band = None
+            raise PlanningFailed(f"TEB: {problem}")
+        self._band = outcome.solution.band
+        self.last_band = self._band.as_array()
+        v, omega = self._band.first_twist()
+        return Twist(
+            vx=float(np.clip(v, -self.limits.max_vel_x_backwards, self.limits.max_vel_x)),
+            wz=float(np.clip(omega, -self.limits.max_vel_theta, self.limits.max_vel_theta)),
+        )
+
+    def diagnostics(self) -> Mapping[str, float]:
+        """Of the last cycle: ``status`` (0 converged, 1 stopped at the iteration/time limit with a usable
+        band, 2 failed), ``iterations`` (IPOPT, all rounds), ``cost`` (objective), ``band_size`` (poses),
+        ``band_duration`` (s), ``obstacles`` (distinct scan points in the problem), ``solve_time`` (s,
+        IPOPT wall time, all rounds), ``reinitialised`` (1 when the band was built afresh),
+        ``goal_reached`` (1 when the robot is within the goal tolerances and the command is zero)."""
+        return dict(self._diagnostics)
+
+    def expected_sizes(self) -> range:
+        """Band sizes a cycle is likely to need, built up front so no cycle pays for building a problem:
+        from ``min_samples`` to three times the poses of a lookahead-long band at full speed, plus three
+        (a band bent around an obstacle near the local goal grows that long); larger ones are built when
+        first needed (about 3 ms per pose)."""
+        cfg = self.config
+        full_speed = float(cfg["max_global_plan_lookahead_dist"]) / (self.limits.max_vel_x * float(cfg["dt_ref"]))
+        top = min(3 * math.ceil(full_speed) + 3, int(cfg["max_samples"]))
+        return range(int(cfg["min_samples"]), top + 1)
+
+    # -- internals ----------------------------------------------------------------------------------
+
+    def _reached(self, pose: Pose2D) -> bool:
+        goal = self._route.goal
+        return (
+            self._route.distance_to_goal(pose) <= float(self.config["xy_goal_tolerance"])
+            and abs(float(wrap_angle(pose.yaw - goal.yaw))) <= float(self.config["yaw_goal_tolerance"])
+        )
+
+    def _goal_jumped(self, old: Pose2D, new: Pose2D) -> bool:
+        return old.distance_to(new) > float(self.config["force_reinit_new_goal_dist"]) or abs(
+            float(wrap_angle(old.yaw - new.yaw))
+        ) > float(self.config["force_reinit_new_goal_angular"])
+
+    def _fresh_band(self, start: Pose2D, local: LocalPlan) -> Band:
+        return Band.along(start, local.waypoints, self.limits.max_vel_x, self.limits.max_vel_theta)
+
+    def _optimise(
+        self, band: Band, velocity: tuple[float, float], local: LocalPlan, field: ObstacleField, fresh: bool
+    ) -> Outcome:
+        """Rounds of resize, associate, solve; a fresh band, far from any optimum, gets
+        :data:`FRESH_BAND_ROUNDS` times ``no_outer_iterations`` rounds."""
+        cfg = self.config
+        stop = local.final and not cfg["free_goal_vel"]
+        k, affected = int(cfg["obstacles_per_pose"]), int(cfg["obstacle_poses_affected"])
+        iterations, solve_time = 0, 0.0
+        band = self._resized(band)
+        for _ in range(int(cfg["no_outer_iterations"]) * (FRESH_BAND_ROUNDS if fresh else 1)):
+            association = field.associate(band.poses, k, affected)
+            via, via_on = self._attach_via(band, local.via)
+            solution = band_problem(self.spec, len(band)).solve(band, velocity, stop, association.points, via, via_on)
+            iterations += solution.iterations
+            solve_time += solution.solve_time
+            if solution.status == FAILED:
+                break
+            band = self._resized(solution.band)
+            if solution.status == SOLVED and len(band) == len(solution.band):
+                break
+        return Outcome(solution, iterations, solve_time, association.count)
+
+    def _resized(self, band: Band) -> Band:
+        cfg = self.config
+        if not cfg["teb_autosize"]:
+            return band
+        return band.resized(
+            float(cfg["dt_ref"]), float(cfg["dt_hysteresis"]), int(cfg["min_samples"]), int(cfg["max_samples"])
+        )
+
+    def _attach_via(self, band: Band, via: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Via-points per inner pose: each via-point goes to its nearest inner pose (in order along the band
+        when ``via_points_ordered``); a pose with several gets their mean."""
+        inner = band.poses[1:-1, :2]
+        target, weight = np.zeros_like(inner), np.zeros(len(inner))
+        if len(via) == 0:
+            return target, weight
+        dist = np.linalg.norm(via[:, None, :] - inner[None, :, :], axis=-1)
+        if self.config["via_points_ordered"]:
+            owner = np.empty(len(via), dtype=int)
+            lowest = 0
+            for i, row in enumerate(dist):
+                lowest = owner[i] = lowest + int(np.argmin(row[lowest:]))
+        else:
+            owner = np.argmin(dist, axis=1)
+        np.add.at(target, owner, via)
+        np.add.at(weight, owner, 1.0)
+        target[weight > 0] /= weight[weight > 0, None]
+        return target, np.minimum(weight, 1.0)
+
+    def _problem_with(self, outcome: Outcome, sensed: ObstacleField) -> str:
+        """Why the optimised band cannot be used, or "" when it can."""
+        solution = outcome.solution
+        if solution.status == FAILED:
+            return f"the band optimisation failed (IPOPT: {solution.message})"
+        footprint = self.robot.footprint
+        checked = solution.band.poses[: 1 + int(self.config["feasibility_check_no_poses"])]
+        checked = _densified(checked, footprint.inscribed_radius)[1:]
+        nearby = sensed.near(checked[:, :2], footprint.circumscribed_radius)
+        if footprint_collides(footprint, checked, nearby).any():
+            return "the band's first poses collide with a sensed obstacle"
+        return ""
+
+    def _record(self, outcome: Outcome, reinitialised: bool) -> None:
+        solution = outcome.solution
+        self._diagnostics = {
+            "status": float(solution.status),
+            "iterations": float(outcome.iterations),
+            "cost": solution.cost,
+            "band_size": float(len(solution.band)),
+            "band_duration": solution.band.duration,
+            "obstacles": float(outcome.obstacles),
+            "solve_time": outcome.solve_time,
+            "reinitialised": float(reinitialised),
+            "goal_reached": 0.0,
+        }
+
+
+def _densified(poses: FloatArray, step: float) -> FloatArray:
+    """``poses`` (K, 3) with poses interpolated in between so consecutive ones are at most ``step`` (m)
+    apart, as teb checks the footprint between band poses further apart than its inscribed radius."""
+    gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    pieces = np.maximum(np.ceil(gaps / step), 1).astype(int)
+    seg = np.repeat(np.arange(len(gaps)), pieces)
+    frac = np.concatenate([np.arange(k) / k for k in pieces])
+    inner = poses[seg] + frac[:, None] * (poses[seg + 1] - poses[seg])
+    return np.vstack([inner, poses[-1:]])

@@ -1,0 +1,245 @@
+"""The band optimisation as a nonlinear program, built once per band size and solved with IPOPT.
+
+Decision variables: the N-2 inner poses ``(x, y, theta)`` (``map``, m, rad) and the N-1 intervals ``dT`` (s).
+Parameters (changing every cycle, so one symbolic problem serves all cycles): start and goal poses,
+the measured velocity at the start, whether the band must stop at its goal, ``k`` obstacle points per
+inner pose and a via-point (with an on/off weight) per inner pose.
+
+Hard constraints are only those that can never conflict with the robot's situation:
+
+- the start pose (the robot's) and the goal pose (the local goal) are fixed: they are parameters, not
+  variables;
+- every ``dT`` is bounded below by :data:`DT_MIN` > 0, so velocities stay finite.
+
+Everything else is a weighted squared penalty, as in teb: the robot may start closer to an obstacle than
+``min_obstacle_dist``, faster than a limit (odometry noise, a lowered limit) or off the non-holonomic arc,
+and hard constraints would then make the problem infeasible where a penalty still yields the best
+compromise. Per pose pair i -> i+1 with ``d = p_{i+1} - p_i``:
+
+- time: ``weight_optimaltime * dT_i²`` (teb's time-optimal edge; with intervals kept near ``dt_ref`` by the
+  resizing this minimises the band's duration);
+- non-holonomic arc: ``weight_kinematics_nh * ((cos th_i + cos th_{i+1}) d_y - (sin th_i + sin th_{i+1}) d_x)²``;
+- forward drive: ``weight_kinematics_forward_drive * max(0, -d . (cos th_i, sin th_i))²``;
+- velocity: ``v_i = d . (cos th_m, sin th_m) / dT_i`` with the mid heading ``th_m`` (the signed arc chord
+  when the arc condition holds), ``omega_i = (th_{i+1} - th_i) / dT_i``, penalised outside
+  ``[-max_vel_x_backwards, max_vel_x]`` and ``[-max_vel_theta, max_vel_theta]`` shrunk by ``penalty_epsilon``;
+- acceleration: ``(v_{i+1} - v_i) / ((dT_i + dT_{i+1}) / 2)``, from the measured velocity over ``dT_0`` at
+  the start and to zero over the last ``dT`` at a stopping goal, penalised outside ``±acc_lim`` (shrunk);
+- turning radius (car-like only, ``min_turning_radius`` > 0): ``max(0, r_min |dth| - |d|)²``;
+- shortest path: ``weight_shortest_path * |d|²``;
+- obstacles: for each inner pose and obstacle point, with ``dist`` the distance from the footprint model,
+  ``weight_obstacle * max(0, min_obstacle_dist + penalty_epsilon - dist)²`` and, when
+  ``inflation_dist > min_obstacle_dist``, ``weight_inflation * max(0, inflation_dist - dist)²``;
+- via-points: ``weight_viapoint * |p_j - via_j|²`` for the inner poses a via-point is attached to.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from lpbench_core.geometry import FloatArray
+
+from .band import Band
+from .config import Limits, Weights
+from .footprint import Capsule
+
+DT_MIN = 0.01
+"""Lower bound (s) of every time interval."""
+
+SOLVED = 0
+STOPPED_EARLY = 1
+FAILED = 2
+_SOLVED_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+_EARLY_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded")
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """What fixes the symbolic problem apart from its size: limits, weights, obstacle model, solver settings."""
+
+    limits: Limits
+    weights: Weights
+    penalty_epsilon: float
+    min_obstacle_dist: float
+    inflation_dist: float
+    footprint: tuple[Capsule, ...]
+    obstacles_per_pose: int
+    max_iter: int
+    max_cpu_time: float
+    hessian_approximation: str
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One IPOPT solve: the optimised band, a status code (:data:`SOLVED`, :data:`STOPPED_EARLY` — the
+    last iterate is used — or :data:`FAILED`), the IPOPT status text, iterations, objective, wall time (s)."""
+
+    band: Band
+    status: int
+    message: str
+    iterations: int
+    cost: float
+    solve_time: float
+
+
+def _interval_penalty(value: ca.SX, low: float, high: float, eps: float) -> ca.SX:
+    """How far ``value`` lies outside ``[low + eps, high - eps]`` (teb's penaltyBoundToInterval)."""
+    return ca.fmax(0, value - (high - eps)) + ca.fmax(0, (low + eps) - value)
+
+
+def _capsule_distance(px: ca.SX, py: ca.SX, capsule: Capsule) -> ca.SX:
+    """Distance (m) from points given in ``base_link`` to a capsule."""
+    (ax, ay), (bx, by) = capsule.a, capsule.b
+    ux, uy = bx - ax, by - ay
+    length2 = ux * ux + uy * uy
+    rx, ry = px - ax, py - ay
+    if length2 > 0.0:
+        t = ca.fmin(ca.fmax((rx * ux + ry * uy) / length2, 0), 1)
+        rx, ry = rx - t * ux, ry - t * uy
+    return ca.sqrt(rx * rx + ry * ry + 1e-12) - capsule.r
+
+
+class BandProblem:
+    """The NLP for bands of ``size`` poses (``size`` >= 3), built once and solved many times."""
+
+    def __init__(self, spec: ProblemSpec, size: int) -> None:
+        if size < 3:
+            raise ValueError("a band needs at least three poses")
+        self.spec, self.size = spec, size
+        m, k = size - 2, spec.obstacles_per_pose
+        q = ca.SX.sym("q", 3 * m)
+        dt = ca.SX.sym("dt", size - 1)
+        start, goal, vel0 = ca.SX.sym("start", 3), ca.SX.sym("goal", 3), ca.SX.sym("vel0", 2)
+        stop = ca.SX.sym("stop")
+        obstacles = ca.SX.sym("obstacles", m * k * 2)
+        via = ca.SX.sym("via", m * 2)
+        via_on = ca.SX.sym("via_on", m)
+        x = ca.vertcat(start[0], q[:m], goal[0])
+        y = ca.vertcat(start[1], q[m : 2 * m], goal[1])
+        th = ca.vertcat(start[2], q[2 * m :], goal[2])
+        cost = self._motion_cost(x, y, th, dt, vel0, stop)
+        cost += self._obstacle_cost(q[:m], q[m : 2 * m], q[2 * m :], ca.reshape(obstacles, m, 2 * k))
+        w = spec.weights
+        cost += w.viapoint * ca.sum1(via_on * ((q[:m] - via[:m]) ** 2 + (q[m : 2 * m] - via[m:]) ** 2))
+        nlp = {"x": ca.vertcat(q, dt), "p": ca.vertcat(start, goal, vel0, stop, obstacles, via, via_on), "f": cost}
+        options = {
+            "print_time": False,
+            "error_on_fail": False,
+            "ipopt": {
+                "print_level": 0,
+                "sb": "yes",
+                "max_iter": spec.max_iter,
+                "max_cpu_time": spec.max_cpu_time,
+                "linear_solver": "mumps",
+                "hessian_approximation": spec.hessian_approximation,
+                "warm_start_init_point": "yes",
+                "mu_init": 1e-3,
+                "tol": 1e-2,
+                "acceptable_tol": 1.0,
+                "acceptable_obj_change_tol": 1e-3,
+                "acceptable_iter": 1,
+            },
+        }
+        self._solver = ca.nlpsol(f"teb_{size}", "ipopt", nlp, options)
+        self._lbx = np.concatenate([np.full(3 * m, -np.inf), np.full(size - 1, DT_MIN)])
+
+    def _motion_cost(self, x: ca.SX, y: ca.SX, th: ca.SX, dt: ca.SX, vel0: ca.SX, stop: ca.SX) -> ca.SX:
+        lim, w, eps = self.spec.limits, self.spec.weights, self.spec.penalty_epsilon
+        dx, dy, dth = ca.diff(x), ca.diff(y), ca.diff(th)
+        c0, s0 = ca.cos(th[:-1]), ca.sin(th[:-1])
+        c1, s1 = ca.cos(th[1:]), ca.sin(th[1:])
+        mid = (th[:-1] + th[1:]) / 2
+        v = (dx * ca.cos(mid) + dy * ca.sin(mid)) / dt
+        omega = dth / dt
+        mean_dt = (dt[:-1] + dt[1:]) / 2
+        acc_v = ca.vertcat((v[0] - vel0[0]) / dt[0], ca.diff(v) / mean_dt, stop * (-v[-1]) / dt[-1])
+        acc_w = ca.vertcat((omega[0] - vel0[1]) / dt[0], ca.diff(omega) / mean_dt, stop * (-omega[-1]) / dt[-1])
+        cost = w.optimaltime * ca.sumsqr(dt)
+        cost += w.kinematics_nh * ca.sumsqr((c0 + c1) * dy - (s0 + s1) * dx)
+        cost += w.kinematics_forward_drive * ca.sumsqr(ca.fmax(0, -(dx * c0 + dy * s0)))
+        cost += w.max_vel_x * ca.sumsqr(_interval_penalty(v, -lim.max_vel_x_backwards, lim.max_vel_x, eps))
+        cost += w.max_vel_theta * ca.sumsqr(_interval_penalty(omega, -lim.max_vel_theta, lim.max_vel_theta, eps))
+        cost += w.acc_lim_x * ca.sumsqr(_interval_penalty(acc_v, -lim.acc_lim_x, lim.acc_lim_x, eps))
+        cost += w.acc_lim_theta * ca.sumsqr(_interval_penalty(acc_w, -lim.acc_lim_theta, lim.acc_lim_theta, eps))
+        if w.shortest_path > 0.0:
+            cost += w.shortest_path * ca.sumsqr(ca.vertcat(dx, dy))
+        if lim.min_turning_radius > 0.0:
+            arc = ca.sqrt(dx * dx + dy * dy + 1e-12)
+            turn = ca.sqrt(dth * dth + 1e-12)
+            cost += w.kinematics_turning_radius * ca.sumsqr(ca.fmax(0, lim.min_turning_radius * turn - arc))
+        return cost
+
+    def _obstacle_cost(self, x: ca.SX, y: ca.SX, th: ca.SX, obstacles: ca.SX) -> ca.SX:
+        spec, w = self.spec, self.spec.weights
+        k = spec.obstacles_per_pose
+        ox, oy = obstacles[:, :k] - ca.repmat(x, 1, k), obstacles[:, k:] - ca.repmat(y, 1, k)
+        c, s = ca.repmat(ca.cos(th), 1, k), ca.repmat(ca.sin(th), 1, k)
+        local_x, local_y = c * ox + s * oy, -s * ox + c * oy
+        dist = _capsule_distance(local_x, local_y, spec.footprint[0])
+        for capsule in spec.footprint[1:]:
+            dist = ca.fmin(dist, _capsule_distance(local_x, local_y, capsule))
+        cost = w.obstacle * ca.sumsqr(ca.fmax(0, spec.min_obstacle_dist + spec.penalty_epsilon - dist))
+        if spec.inflation_dist > spec.min_obstacle_dist:
+            cost += w.inflation * ca.sumsqr(ca.fmax(0, spec.inflation_dist - dist))
+        return cost
+
+    def solve(
+        self,
+        band: Band,
+        velocity: tuple[float, float],
+        stop_at_goal: bool,
+        obstacles: FloatArray,
+        via: FloatArray,
+        via_on: FloatArray,
+    ) -> Solution:
+        """Optimise ``band`` (its inner poses and intervals are the initial guess, its ends are fixed).
+
+        ``velocity`` is the measured (v, omega) at the start (m/s, rad/s); ``obstacles`` (N-2, k, 2) and
+        ``via`` (N-2, 2) are ``map`` points per inner pose, ``via_on`` (N-2,) 1 where a via-point applies.
+        """
+        if len(band) != self.size:
+            raise ValueError(f"band of {len(band)} poses given to the problem for {self.size}")
+        m = self.size - 2
+        inner = band.poses[1:-1]
+        x0 = np.concatenate([inner[:, 0], inner[:, 1], inner[:, 2], band.dts])
+        p = np.concatenate(
+            [
+                band.poses[0],
+                band.poses[-1],
+                velocity,
+                [1.0 if stop_at_goal else 0.0],
+                np.concatenate([obstacles[:, :, 0], obstacles[:, :, 1]], axis=1).ravel(order="F"),
+                via.ravel(order="F"),
+                via_on,
+            ]
+        )
+        began = time.perf_counter()
+        result = self._solver(x0=x0, p=p, lbx=self._lbx)
+        elapsed = time.perf_counter() - began
+        stats = self._solver.stats()
+        message = str(stats.get("return_status", "unknown"))
+        z = np.asarray(result["x"], dtype=float).ravel()
+        cost = float(result["f"])
+        finite = bool(np.all(np.isfinite(z)) and np.isfinite(cost))
+        if message in _SOLVED_STATUSES and finite:
+            status = SOLVED
+        elif message in _EARLY_STATUSES and finite:
+            status = STOPPED_EARLY
+        else:
+            status = FAILED
+        poses = band.poses.copy()
+        if finite:
+            poses[1:-1] = z[: 3 * m].reshape(3, m).T
+        dts = z[3 * m :] if finite else band.dts
+        return Solution(Band(poses, dts), status, message, int(stats.get("iter_count", 0)), cost, elapsed)
+
+
+@functools.lru_cache(maxsize=None)
+def band_problem(spec: ProblemSpec, size: int) -> BandProblem:
+    """The problem for ``spec`` and ``size``, built once per process (building takes tens of ms)."""
+    return BandProblem(spec, size)

@@ -1,0 +1,138 @@
+"""The TEB local planner with real IPOPT solves on constructed scenes (map frame = robot start frame)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lpbench_core.components import LocalPlannerComponent
+from lpbench_core.errors import PlanningFailed, UserError
+from lpbench_core.geometry import Path, Pose2D, Twist
+from lpbench_core.interfaces import LocalPlanner
+from lpbench_teb.config import DEFAULTS
+from lpbench_teb.footprint import footprint_collides
+from lpbench_teb.plugin import lpbench_local_planners, make_teb
+
+LIMIT_TOLERANCE = 1.05
+"""Penalised limits may be exceeded by this factor at most on a converged band."""
+
+
+def straight_path(length: float) -> Path:
+    xs = np.linspace(0.0, length, int(length / 0.1) + 1)
+    return Path.from_xy(np.column_stack([xs, np.zeros_like(xs)]))
+
+
+def band_motion(band: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Signed velocity (m/s), yaw rate (rad/s) and accelerations of a ``last_band`` (x, y, theta, t)."""
+    d = np.diff(band[:, :2], axis=0)
+    dt = np.diff(band[:, 3])
+    heading = band[:-1, 2]
+    sign = np.sign(d[:, 0] * np.cos(heading) + d[:, 1] * np.sin(heading))
+    v = sign * np.hypot(d[:, 0], d[:, 1]) / dt
+    omega = np.diff(np.unwrap(band[:, 2])) / dt
+    mean_dt = (dt[:-1] + dt[1:]) / 2
+    return v, omega, np.diff(v) / mean_dt, np.diff(omega) / mean_dt
+
+
+def settle(planner, make_obs, scene, pose: Pose2D, cycles: int) -> None:
+    """Re-plan ``cycles`` times from a robot standing at ``pose`` (each cycle warm-starts the band)."""
+    for _ in range(cycles):
+        planner.compute(make_obs(scene, pose))
+
+
+def test_registers_teb_with_every_parameter_flat():
+    (component,) = lpbench_local_planners()
+    assert isinstance(component, LocalPlannerComponent) and component.name == "teb"
+    assert component.defaults["dt_ref"] == 0.3 and component.defaults["weight_kinematics_nh"] == 1000.0
+    assert component.defaults["max_vel_x"] == 1.0 and component.defaults["acc_lim_theta"] == 2.5
+    assert all(not isinstance(v, dict) for v in component.defaults.values())
+
+
+def test_rejects_an_unsupported_footprint_model(robot):
+    with pytest.raises(UserError, match="footprint_model.type"):
+        make_teb({**DEFAULTS, "footprint_model.type": "polygon"}, robot)
+
+
+def test_free_corridor_band_is_time_optimal_within_limits(robot, make_obs, corridor):
+    planner = make_teb(dict(DEFAULTS), robot)
+    assert isinstance(planner, LocalPlanner)
+    planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
+    settle(planner, make_obs, corridor, Pose2D(0.0, 0.0), 8)
+    band = planner.last_band
+    # bang-bang from rest to rest over 3 m at 1 m/s, 2 m/s²: 0.5 s up, 2.5 s cruise, 0.5 s down
+    minimum = 3.0 / 1.0 + 1.0 / 2.0
+    assert band[-1, 3] == pytest.approx(minimum, rel=0.15)
+    assert np.abs(band[:, 1]).max() < 0.05
+    v, omega, acc, _ = band_motion(band)
+    assert v.max() <= 1.0 * LIMIT_TOLERANCE and v.min() >= -0.2 * LIMIT_TOLERANCE
+    assert np.abs(acc).max() <= 2.0 * LIMIT_TOLERANCE
+    assert np.abs(omega).max() <= 1.5 * LIMIT_TOLERANCE
+    assert planner.diagnostics()["status"] in (0.0, 1.0)
+
+
+def test_band_keeps_min_obstacle_dist_from_an_obstacle_on_the_path(robot, make_obs, make_box):
+    obstacle = make_box(1.6, 0.1, 0.2, 0.2)
+    scene = np.vstack([make_box(3.0, 0.0, 5.0, 2.5), obstacle])
+    planner = make_teb(dict(DEFAULTS), robot)
+    planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
+    settle(planner, make_obs, scene, Pose2D(0.0, 0.0), 10)
+    band = planner.last_band
+    # the part of the box the robot sees from the start: its front face
+    seen = make_obs(scene, Pose2D(0.0, 0.0)).scan_points_in_map()
+    seen = seen[np.abs(seen - [1.6, 0.1]).max(axis=1) < 0.25]
+    assert len(seen) > 10
+    # distance from the default line footprint model (x in [-0.157, 0.157] of base_link) to what is seen
+    c, s = np.cos(band[1:-1, 2]), np.sin(band[1:-1, 2])
+    rel = seen[None, :, :] - band[1:-1, None, :2]
+    local_x = c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1]
+    local_y = -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]
+    clearance = np.hypot(local_x - np.clip(local_x, -0.157, 0.157), local_y).min()
+    assert clearance >= DEFAULTS["min_obstacle_dist"] - 0.02
+    assert not footprint_collides(robot.footprint, band, obstacle).any()
+    v, omega, acc, acc_theta = band_motion(band)
+    assert v.max() <= 1.0 * LIMIT_TOLERANCE and np.abs(omega).max() <= 1.5 * LIMIT_TOLERANCE
+    assert np.abs(acc).max() <= 2.0 * LIMIT_TOLERANCE and np.abs(acc_theta).max() <= 2.5 * LIMIT_TOLERANCE
+    assert planner.diagnostics()["obstacles"] > 0
+
+
+def test_warm_started_solve_takes_fewer_iterations_than_a_cold_one(robot, make_obs, corridor):
+    params = {**DEFAULTS, "no_inner_iterations": 200, "no_outer_iterations": 1, "ipopt.max_cpu_time": 1.0}
+    planner = make_teb(params, robot)
+    planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
+    planner.compute(make_obs(corridor, Pose2D(0.0, 0.0)))
+    cold = planner.diagnostics()
+    planner.compute(make_obs(corridor, Pose2D(0.02, 0.0), Twist(0.4, 0.0)))
+    warm = planner.diagnostics()
+    assert cold["reinitialised"] == 1.0 and warm["reinitialised"] == 0.0
+    assert cold["status"] == 0.0 and warm["status"] == 0.0
+    assert warm["iterations"] < cold["iterations"]
+
+
+def test_boxed_in_robot_raises_planning_failed(robot, make_obs, make_box):
+    cage = make_box(0.0, 0.0, 0.55, 0.40)
+    planner = make_teb(dict(DEFAULTS), robot)
+    planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
+    with pytest.raises(PlanningFailed, match="collide"):
+        planner.compute(make_obs(cage, Pose2D(0.0, 0.0)))
+
+
+def test_closed_loop_unicycle_reaches_the_goal(robot, make_obs, corridor):
+    planner = make_teb(dict(DEFAULTS), robot)
+    goal = Pose2D(4.0, 0.0)
+    planner.set_plan(straight_path(4.0), goal, None)
+    pose, velocity, dt = Pose2D(0.0, 0.2, 0.1), Twist(), 0.05
+    for step in range(300):
+        cmd = planner.compute(make_obs(corridor, pose, velocity, step * dt))
+        assert cmd.is_finite() and abs(cmd.vx) <= 1.0 and abs(cmd.wz) <= 1.5
+        if planner.diagnostics()["goal_reached"]:
+            break
+        heading, step_length = pose.yaw + cmd.wz * dt / 2, cmd.vx * dt
+        pose = Pose2D(
+            pose.x + step_length * math.cos(heading), pose.y + step_length * math.sin(heading), pose.yaw + cmd.wz * dt
+        )
+        velocity = cmd
+        assert not footprint_collides(robot.footprint, pose.as_array(), corridor).any()
+    assert pose.distance_to(goal) <= DEFAULTS["xy_goal_tolerance"]
+    assert step * dt < 8.0
