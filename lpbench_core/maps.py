@@ -33,15 +33,26 @@ class KnownMap:
     def from_obstacles(
         cls, obstacles: tuple[Obstacle, ...], bounds: tuple[float, float, float, float], resolution: float = 0.05
     ) -> KnownMap:
-        """Rasterise the floor footprints of ``obstacles`` over ``bounds`` (x_min, y_min, x_max, y_max)."""
+        """Rasterise the floor footprints of ``obstacles`` over ``bounds`` (x_min, y_min, x_max, y_max): a cell
+        is occupied when its centre lies less than half a cell from a footprint. Each obstacle only visits the
+        cells of its bounding box."""
         x0, y0, x1, y1 = bounds
         width = int(np.ceil((x1 - x0) / resolution))
         height = int(np.ceil((y1 - y0) / resolution))
         grid = np.zeros((height, width), dtype=np.uint8)
-        centres = _cell_centres(width, height, resolution, (x0, y0))
-        half_cell = resolution / 2.0
+        half_cell = resolution / 2.0 - 1e-9  # a footprint edge on a cell boundary does not spill over
         for obstacle in obstacles:
-            grid.ravel()[obstacle.contains(centres, margin=half_cell)] = OCCUPIED
+            outline = obstacle.outline()
+            lo = np.floor((outline.min(axis=0) - (x0, y0)) / resolution).astype(int) - 1
+            hi = np.ceil((outline.max(axis=0) - (x0, y0)) / resolution).astype(int) + 1
+            j0, i0 = np.maximum(lo, 0)
+            j1, i1 = np.minimum(hi, (width, height))
+            if j0 >= j1 or i0 >= i1:
+                continue
+            origin = (x0 + j0 * resolution, y0 + i0 * resolution)
+            inside = obstacle.contains(_cell_centres(j1 - j0, i1 - i0, resolution, origin), margin=half_cell)
+            window = grid[i0:i1, j0:j1]
+            window[inside.reshape(window.shape)] = OCCUPIED
         return cls(grid, resolution, (x0, y0), tuple(obstacles))
 
     @property

@@ -1,0 +1,197 @@
+"""The pybullet simulator: lpbench's :class:`~lpbench_core.interfaces.Simulator` for the bundled robot.
+
+Each instance owns a pybullet DIRECT client, so several can run in one process. Physics runs at a fixed
+``physics_rate``; per physics step the moving obstacles advance, the diff-drive controller rate-limits the
+command into wheel speed targets, the arm servos track their targets and wheel odometry integrates.
+
+What the robot observes (see :class:`~lpbench_pybullet.params.SimulatorParams` for the noise settings):
+
+- ``pose``: the true base pose plus a seeded, slowly wandering localisation error (as a particle filter
+  would report it);
+- ``velocity`` and ``odom_pose``: wheel odometry whose wheel radii are off by a seeded few per mille, so
+  the odometry pose drifts from the truth;
+- ``scans``: both lasers, with seeded range noise;
+- ``arm_joints``: the measured joint angles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as pb
+
+from lpbench_core.geometry import FloatArray, Pose2D, Twist, wrap_angle
+from lpbench_core.maps import KnownMap
+from lpbench_core.observation import GroundTruth, Observation
+from lpbench_core.robot import RobotModel
+from lpbench_core.worlds import WorldInstance
+
+from .clearance import FootprintClearance
+from .drive import DiffDriveController, WheelOdometry
+from .lasers import LaserArray
+from .noise import LocalisationError, NoiseStreams
+from .params import SimulatorParams
+from .robot_body import RobotBody, planar_pose
+from .scene import Scene
+
+GRAVITY = 9.81
+
+
+class PybulletSimulator:
+    """The robot in a world of primitives, simulated by pybullet. Call :meth:`load` before anything else."""
+
+    def __init__(self, params: SimulatorParams) -> None:
+        self.params = params
+        self.dt = 1.0 / params.physics_rate
+        self.client: int | None = None
+        self._steps = 0
+        self._cmd = Twist()
+
+    # -- lifecycle -------------------------------------------------------------------------------------
+
+    def load(self, world: WorldInstance, robot: RobotModel, start: Pose2D, seed: int) -> None:
+        self.close()
+        p = self.params
+        self.client = pb.connect(pb.DIRECT)
+        pb.setTimeStep(self.dt, physicsClientId=self.client)
+        pb.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=self.client)
+        pb.setPhysicsEngineParameter(numSolverIterations=p.solver_iterations, physicsClientId=self.client)
+        self.world = world
+        self.robot = robot
+        self.scene = Scene(self.client, world.obstacles)
+        payload = robot.payload_mass if p.payload_mass is None else p.payload_mass
+        self.body = RobotBody(self.client, robot, payload, p.arm_position_gain, p.arm_velocity_gain)
+        self.controller = DiffDriveController(robot.limits, robot.wheel_radius, robot.wheel_separation)
+        self._clearance = FootprintClearance(robot.footprint.vertices)
+        self._map: KnownMap | None = None
+        self.start = self._seed_noise(seed, start)
+        self._cmd = Twist()
+        self._steps = 0
+        self.body.place(self.start, self._arm_target(0.0))
+        self.body.command_arm(self._arm_target(0.0))
+        self.body.drive_wheels(0.0, 0.0)
+        self._settle()
+
+    def _seed_noise(self, seed: int, start: Pose2D) -> Pose2D:
+        """Set up odometry, localisation and lasers with their noise streams; returns the true start pose."""
+        p = self.params
+        noise = NoiseStreams.from_seed(seed)
+        scale = 1.0 if p.noise else 0.0
+        drift = scale * p.odom_drift_std * noise.odometry.standard_normal(2)
+        self.odometry = WheelOdometry(
+            self.robot.wheel_radius, self.robot.wheel_separation, 1.0 + drift[0], 1.0 + drift[1]
+        )
+        xy, yaw = scale * p.localisation_noise_xy, scale * p.localisation_noise_yaw
+        self.localisation = LocalisationError((xy, xy, yaw), p.localisation_noise_tau, noise.localisation)
+        scan_scale = scale if p.scan_noise else 0.0
+        scan_std = tuple(
+            scan_scale * (laser.noise_std if p.scan_noise_std is None else p.scan_noise_std)
+            for laser in self.robot.lasers
+        )
+        self.lasers = LaserArray(self.client, self.robot.lasers, scan_std, noise.scan)
+        dx, dy, dyaw = (
+            scale * np.array([p.start_noise_xy, p.start_noise_xy, p.start_noise_yaw]) * noise.start.standard_normal(3)
+        )
+        return Pose2D(start.x + float(dx), start.y + float(dy), float(wrap_angle(start.yaw + dyaw)))
+
+    def _settle(self) -> None:
+        """Let contacts and servos come to rest before the trial clock starts."""
+        self.scene.move_obstacles(0.0)
+        for _ in range(round(self.params.settle_time * self.params.physics_rate)):
+            pb.stepSimulation(physicsClientId=self.client)
+
+    def close(self) -> None:
+        if self.client is not None:
+            pb.disconnect(physicsClientId=self.client)
+            self.client = None
+
+    # -- simulator interface ---------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return self._steps * self.dt
+
+    def known_map(self) -> KnownMap:
+        if self._map is None:
+            self._map = KnownMap.from_obstacles(
+                self.world.mapped_obstacles, self.world.world.bounds, self.params.map_resolution
+            )
+        return self._map
+
+    def observe(self) -> Observation:
+        rotation, origin = self.body.base_transform()
+        return Observation(
+            t=self.time,
+            pose=self.localisation.apply(planar_pose(rotation, origin), self.time),
+            velocity=self.odometry.twist,
+            odom_pose=self.odometry.pose,
+            scans=self.lasers.scan(rotation, origin),
+            arm_joints=self.body.arm_joints(),
+        )
+
+    def apply(self, cmd: Twist) -> None:
+        if not cmd.is_finite():
+            raise ValueError(f"the velocity command must be finite, got {cmd}")
+        self._cmd = cmd
+
+    def step(self, duration: float) -> None:
+        count = round(duration / self.dt)
+        if count < 0 or not math.isclose(count * self.dt, duration, rel_tol=1e-9, abs_tol=1e-9):
+            raise ValueError(f"step duration {duration} s is not a whole number of {self.dt:.6g} s physics steps")
+        follow = self.world.arm_trajectory is not None
+        for _ in range(count):
+            t = (self._steps + 1) * self.dt
+            self.scene.move_obstacles(t)
+            if follow:
+                self.body.command_arm(self._arm_target(t))
+            self.body.drive_wheels(*self.controller.update(self._cmd, self.dt))
+            pb.stepSimulation(physicsClientId=self.client)
+            self._steps += 1
+            self.odometry.update(*self.body.wheel_speeds(), self.dt)
+
+    def ground_truth(self) -> GroundTruth:
+        pose, z, twist = self.body.base_state()
+        t = self.time
+        names = sorted({self.scene.name_of(b) for b in self.body.touching() if b != self.scene.floor} - {""})
+        return GroundTruth(
+            t=t,
+            pose=pose,
+            twist=twist,
+            ee_actual=self.body.ee_position(),
+            ee_expected=self.robot.ee_in_map(pose, self._arm_target(t), base_z=z),
+            clearance=0.0 if names else self.clearance(pose, t),
+            contact=",".join(names),
+        )
+
+    # -- extras ----------------------------------------------------------------------------------------
+
+    def clearance(self, pose: Pose2D, t: float) -> float:
+        """Distance (m) from the footprint at ``pose`` to the nearest obstacle at time ``t`` (inf if none)."""
+        centres, radii = self.scene.cylinder_circles(t)
+        distances = np.concatenate(
+            [
+                self._clearance.to_polygons(pose, self.scene.box_outlines(t)),
+                self._clearance.to_circles(pose, centres, radii),
+            ]
+        )
+        return float(distances.min()) if len(distances) else math.inf
+
+    def _arm_target(self, t: float) -> FloatArray:
+        """The arm's commanded joints (rad) at time ``t`` (s)."""
+        trajectory = self.world.arm_trajectory
+        return np.asarray(self.robot.transport_pose, dtype=float) if trajectory is None else trajectory.at(t)
+
+    def render(self, width: int = 640, height: int = 480) -> np.ndarray:
+        """A top-down colour image (height, width, 3; uint8) of the whole world, by pybullet's TinyRenderer."""
+        x0, y0, x1, y1 = self.world.world.bounds
+        centre = [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.0]
+        fov = 40.0
+        extent = max((y1 - y0) / 2.0, (x1 - x0) / 2.0 * height / width) * 1.05
+        eye_height = extent / math.tan(math.radians(fov / 2.0))
+        view = pb.computeViewMatrix([centre[0], centre[1], eye_height], centre, [0.0, 1.0, 0.0])
+        projection = pb.computeProjectionMatrixFOV(fov, width / height, 0.1, eye_height + 5.0)
+        image = pb.getCameraImage(
+            width, height, view, projection, renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client
+        )[2]
+        return np.asarray(image, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
