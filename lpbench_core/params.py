@@ -16,8 +16,15 @@ from .errors import UserError
 from .files import read_yaml
 from .names import unknown_name_message
 
-ROS_PLUMBING = frozenset({"plugin", "use_sim_time", "class"})
-"""Keys of ROS parameter files that configure ROS itself, not the planner; ignored when reading files."""
+ROS_PLUMBING = frozenset({
+    "plugin", "use_sim_time", "class", "transform_tolerance", "debug_trajectory_details", "goal_checker_name",
+    "stateful", "publish_cost_grid_pc", "publish_evaluation", "publish_global_plan", "publish_transformed_plan",
+    "publish_local_plan", "publish_trajectories", "odom_topic", "map_frame", "odom_frame", "global_frame",
+    "robot_base_frame", "update_frequency", "publish_frequency", "rolling_window", "plugins",
+})
+"""Keys of ROS parameter files that configure ROS itself (topics, frames, publishers, TF), not the planner;
+ignored when reading files."""
+ROS_PARAMETERS = "ros__parameters"
 
 
 def parse_assignments(items: Iterable[str]) -> dict[str, Any]:
@@ -46,23 +53,29 @@ def _flatten(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _sections(mapping: Mapping[str, Any]) -> Iterable[Mapping[str, Any]]:
-    yield mapping
-    for value in mapping.values():
+def _sections(mapping: Mapping[str, Any], label: str = "") -> Iterable[tuple[str, Mapping[str, Any]]]:
+    """Every mapping in ``mapping`` with the name of the nearest key above it that is not ROS's own."""
+    yield label, mapping
+    for key, value in mapping.items():
         if isinstance(value, Mapping):
-            yield from _sections(value)
+            yield from _sections(value, label if key == ROS_PARAMETERS else str(key))
 
 
 def params_from_mapping(data: Mapping[str, Any], defaults: Mapping[str, Any]) -> dict[str, Any]:
-    """The section of ``data`` (searched at every depth) that sets the most of ``defaults``, flattened."""
+    """The section of ``data`` (searched at every depth) that sets the most of ``defaults``, flattened,
+    plus the parameters other sections set under their own name: a nav2 file's ``local_costmap`` section
+    gives ``local_costmap.width`` and so on, where the component has such parameters."""
     best: dict[str, Any] = {}
     best_hits = 0
-    for section in _sections(data):
+    named: dict[str, Any] = {}
+    for label, section in _sections(data):
         flat = {k: v for k, v in _flatten(section).items() if k.rsplit(".", 1)[-1] not in ROS_PLUMBING}
         hits = sum(1 for k in flat if k in defaults)
         if hits > best_hits:
             best, best_hits = flat, hits
-    return best
+        if label:
+            named.update({f"{label}.{k}": v for k, v in flat.items() if f"{label}.{k}" in defaults})
+    return {**named, **best}
 
 
 def read_param_file(path: Path | str, defaults: Mapping[str, Any]) -> dict[str, Any]:

@@ -1,0 +1,144 @@
+"""The rolling local costmap DWB scores against (as nav2_costmap_2d builds it, rebuilt every cycle).
+
+The window is axis-aligned in ``map``, centred on the robot and snapped to the resolution. Row ``i``,
+column ``j`` covers the square with lower-left corner ``origin + (j, i) * resolution`` (m). Layers:
+the known map (static), the current laser scan (obstacle marking) and nav2-style inflation: lethal
+254 at obstacles, 253 within the footprint's inscribed radius, then ``252 * exp(-cost_scaling_factor *
+(d - inscribed_radius))`` out to ``inflation_radius``; cells off the known map are unknown (255).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import distance_transform_edt
+
+from lpbench_core.errors import UserError
+from lpbench_core.geometry import FloatArray, Footprint, Pose2D
+from lpbench_core.maps import OCCUPIED, KnownMap
+
+FREE_SPACE = 0
+INSCRIBED_INFLATED_OBSTACLE = 253
+LETHAL_OBSTACLE = 254
+NO_INFORMATION = 255
+
+
+@dataclass(frozen=True)
+class CostmapSettings:
+    """``local_costmap.*`` parameters: window size and resolution (m), footprint padding (m), inflation."""
+
+    width: float
+    height: float
+    resolution: float
+    footprint_padding: float
+    inflation_radius: float
+    cost_scaling_factor: float
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> CostmapSettings:
+        settings = cls(
+            width=float(params["local_costmap.width"]),
+            height=float(params["local_costmap.height"]),
+            resolution=float(params["local_costmap.resolution"]),
+            footprint_padding=float(params["local_costmap.footprint_padding"]),
+            inflation_radius=float(params["local_costmap.inflation_layer.inflation_radius"]),
+            cost_scaling_factor=float(params["local_costmap.inflation_layer.cost_scaling_factor"]),
+        )
+        if min(settings.width, settings.height, settings.resolution) <= 0 or settings.inflation_radius < 0:
+            raise UserError("dwb: local_costmap width, height and resolution must be > 0, inflation_radius >= 0")
+        return settings
+
+    def padded(self, footprint: Footprint) -> Footprint:
+        """The footprint grown by ``footprint_padding`` along x and y, as nav2 pads it."""
+        v = footprint.vertices
+        return Footprint(v + np.sign(v) * self.footprint_padding)
+
+
+@dataclass(frozen=True)
+class LocalCostmap:
+    """One cycle's costmap: ``costs`` (uint8) and ``clearance`` (m, from each cell centre to the nearest
+    lethal cell centre, inf without any)."""
+
+    costs: NDArray[np.uint8]
+    origin: tuple[float, float]
+    resolution: float
+    clearance: FloatArray
+
+    @classmethod
+    def build(
+        cls, settings: CostmapSettings, inscribed_radius: float, centre: Pose2D, known_map: KnownMap, scan: FloatArray
+    ) -> LocalCostmap:
+        """The window around ``centre`` from ``known_map`` and the scan points (N, 2, map frame)."""
+        res = settings.resolution
+        cols, rows = round(settings.width / res), round(settings.height / res)
+        origin = (
+            math.floor((centre.x - settings.width / 2) / res) * res,
+            math.floor((centre.y - settings.height / 2) / res) * res,
+        )
+        xs = origin[0] + (np.arange(cols) + 0.5) * res
+        ys = origin[1] + (np.arange(rows) + 0.5) * res
+        kj = np.floor((xs - known_map.origin[0]) / known_map.resolution).astype(int)
+        ki = np.floor((ys - known_map.origin[1]) / known_map.resolution).astype(int)
+        in_j = (kj >= 0) & (kj < known_map.grid.shape[1])
+        in_i = (ki >= 0) & (ki < known_map.grid.shape[0])
+        static = known_map.grid[
+            np.ix_(np.clip(ki, 0, known_map.grid.shape[0] - 1), np.clip(kj, 0, known_map.grid.shape[1] - 1))
+        ]
+        unknown = ~(in_i[:, None] & in_j[None, :])
+        sensed = np.zeros((rows, cols), dtype=bool)
+        j = np.floor((scan[:, 0] - origin[0]) / res).astype(int)
+        i = np.floor((scan[:, 1] - origin[1]) / res).astype(int)
+        inside = (i >= 0) & (j >= 0) & (i < rows) & (j < cols)
+        sensed[i[inside], j[inside]] = True
+        lethal = sensed | ((static >= OCCUPIED) & ~unknown)
+        costs, clearance = _inflate(lethal, res, inscribed_radius, settings)
+        costs[unknown & (costs < INSCRIBED_INFLATED_OBSTACLE)] = NO_INFORMATION
+        return cls(costs, origin, res, clearance)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.costs.shape  # type: ignore[return-value]
+
+    def cells(self, xy: FloatArray) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.bool_]]:
+        """Row and column (clipped into the grid) of points (..., 2) in ``map``, and whether each is on the grid."""
+        j = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.intp)
+        i = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.intp)
+        rows, cols = self.shape
+        inside = (i >= 0) & (j >= 0) & (i < rows) & (j < cols)
+        return np.clip(i, 0, rows - 1), np.clip(j, 0, cols - 1), inside
+
+    def contains(self, extent: FloatArray) -> NDArray[np.bool_]:
+        """Whether each (S, 4) box [x_min, y_min, x_max, y_max] (m) lies on the grid."""
+        rows, cols = self.shape
+        x1, y1 = self.origin[0] + cols * self.resolution, self.origin[1] + rows * self.resolution
+        return (
+            (extent[:, 0] >= self.origin[0])
+            & (extent[:, 1] >= self.origin[1])
+            & (extent[:, 2] < x1)
+            & (extent[:, 3] < y1)
+        )
+
+    def lookup(self, grid: NDArray[Any], xy: FloatArray) -> tuple[NDArray[Any], NDArray[np.bool_]]:
+        """Values of a grid shaped like this costmap at points (..., 2), and which points are on the grid."""
+        i, j, inside = self.cells(xy)
+        return grid[i, j], inside
+
+
+def _inflate(
+    lethal: NDArray[np.bool_], res: float, inscribed_radius: float, settings: CostmapSettings
+) -> tuple[NDArray[np.uint8], FloatArray]:
+    """Inflation costs and the clearance field (m) of a lethal-cell mask."""
+    if not lethal.any():
+        return np.zeros(lethal.shape, dtype=np.uint8), np.full(lethal.shape, np.inf)
+    distance = distance_transform_edt(~lethal) * res
+    beyond = np.maximum(distance - inscribed_radius, 0.0)
+    decay = (INSCRIBED_INFLATED_OBSTACLE - 1) * np.exp(-settings.cost_scaling_factor * beyond)
+    reach = math.ceil(settings.inflation_radius / res) * res + 1e-9
+    costs = np.where(distance <= reach, decay, FREE_SPACE).astype(np.uint8)
+    costs[distance <= inscribed_radius] = INSCRIBED_INFLATED_OBSTACLE
+    costs[lethal] = LETHAL_OBSTACLE
+    return costs, distance

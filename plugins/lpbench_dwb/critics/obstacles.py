@@ -1,0 +1,157 @@
+"""Obstacle critics: the costmap under the robot's centre (BaseObstacle) or outline (ObstacleFootprint)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from lpbench_core.geometry import FloatArray, Footprint
+from lpbench_core.maps import KnownMap
+
+from ..collision import FootprintChecker, ObstacleSet
+from ..costmap import FREE_SPACE, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, LocalCostmap
+from ..plan import densify
+from ..trajectories import Rollouts
+from .base import Critic, Frame, Verdict, first_failures
+
+OFF_GRID = "Trajectory Goes Off Grid."
+HITS_OBSTACLE = "Trajectory Hits Obstacle."
+POINT_RADIUS = 0.001  # m, the sphere standing for one sensed point in the contact test
+
+
+def _aggregate(pose_scores: FloatArray, valid: np.ndarray, sum_scores: bool) -> FloatArray:
+    """Per-rollout score from (S, N) pose scores: their maximum, or their sum with ``sum_scores``."""
+    masked = np.where(valid, pose_scores, 0.0)
+    return masked.sum(axis=1) if sum_scores else masked.max(axis=1)
+
+
+class BaseObstacleCritic(Critic):
+    """Cost of the cell under the robot's centre along the rollout (max, or sum with ``sum_scores``); a
+    rollout over a lethal, inscribed or unknown cell, or off the costmap, is illegal."""
+
+    def __init__(self, name: str, params: Mapping[str, Any], footprint: Footprint) -> None:
+        super().__init__(name, params, footprint)
+        self.sum_scores = bool(params[f"{name}.sum_scores"])
+        self._costmap: LocalCostmap | None = None
+
+    def prepare(self, frame: Frame) -> None:
+        self._costmap = frame.costmap
+
+    def score(self, rollouts: Rollouts) -> Verdict:
+        costs, inside = self._costmap.lookup(self._costmap.costs, rollouts.poses[..., :2])
+        valid = rollouts.valid
+        blocked = (costs >= INSCRIBED_INFLATED_OBSTACLE) & inside
+        rejected = first_failures({OFF_GRID: ~inside & valid, HITS_OBSTACLE: blocked & valid})
+        return Verdict(_aggregate(costs.astype(float), valid, self.sum_scores), rejected)
+
+
+class ObstacleFootprintCritic(Critic):
+    """Highest cost of the costmap cells under the robot's outline along the rollout (max over poses, or
+    their sum with ``sum_scores``). A rollout is illegal when its centre or outline leaves the costmap or
+    crosses a lethal or unknown cell, as in nav2, and also when the footprint touches an obstacle the
+    outline cannot see, such as one inside it: that contact test (against the known map's shapes and the
+    scan points) runs in FCL, only for the poses the costmap's clearance cannot clear, and only for
+    rollouts that can still win (the critic is deferred)."""
+
+    deferred = True
+
+    def __init__(self, name: str, params: Mapping[str, Any], footprint: Footprint) -> None:
+        super().__init__(name, params, footprint)
+        self.sum_scores = bool(params[f"{name}.sum_scores"])
+        self._footprint = footprint
+        self._checker = FootprintChecker(footprint)
+        self._frame: Frame | None = None
+        self._outline = footprint.vertices  # outline points in cells (base_link / resolution)
+        self._concern: FloatArray = np.empty((0, 0))
+        self._known: tuple[KnownMap, ObstacleSet] | None = None
+        self._scan: FloatArray = np.empty((0, 2))
+
+    def prepare(self, frame: Frame) -> None:
+        costmap = frame.costmap
+        self._frame = frame
+        vertices = self._footprint.vertices
+        self._outline = densify(np.vstack([vertices, vertices[:1]]), costmap.resolution)[:-1] / costmap.resolution
+        busy = costmap.costs != FREE_SPACE
+        self._concern = (
+            distance_transform_edt(~busy) * costmap.resolution if busy.any() else np.full(busy.shape, np.inf)
+        )
+        if self._known is None or self._known[0] is not frame.known_map:
+            known = frame.known_map
+            self._known = (known, ObstacleSet(known.obstacles, known.extra_points, POINT_RADIUS))
+        self._scan = frame.scan
+
+    def score(self, rollouts: Rollouts) -> Verdict:
+        costmap = self._frame.costmap
+        poses, valid = rollouts.poses, rollouts.valid
+        centre_on = np.ones(valid.shape, dtype=bool)
+        footprint_on = np.ones(valid.shape, dtype=bool)
+        radius = self._footprint.circumscribed_radius
+        unsure = ~costmap.contains(rollouts.extent + np.array([-radius, -radius, radius, radius]))
+        if unsure.any():
+            edge = poses[unsure]
+            centre_on[unsure] = costmap.cells(edge[..., :2])[2]
+            c, s = np.cos(edge[..., 2:]), np.sin(edge[..., 2:])
+            v = self._footprint.vertices
+            corners = np.stack(
+                [edge[..., :1] + c * v[:, 0] - s * v[:, 1], edge[..., 1:2] + s * v[:, 0] + c * v[:, 1]], axis=-1
+            )
+            footprint_on[unsure] = costmap.cells(corners)[2].all(axis=-1)
+        concern = costmap.lookup(self._concern, poses[..., :2])[0]
+        margin = radius + math.sqrt(2) * costmap.resolution
+        near = valid & centre_on & footprint_on & (concern <= margin)
+        pose_cost = np.zeros(valid.shape)
+        lethal = np.zeros(valid.shape, dtype=bool)
+        unknown = np.zeros(valid.shape, dtype=bool)
+        if near.any():
+            costs = self._outline_costs(poses[near])
+            lethal[near] = (costs == LETHAL_OBSTACLE).any(axis=-1)
+            unknown[near] = (costs == NO_INFORMATION).any(axis=-1)
+            pose_cost[near] = np.where(costs == NO_INFORMATION, 0, costs).max(axis=-1)
+        rejected = first_failures(
+            {
+                OFF_GRID: ~centre_on & valid,
+                "Footprint Goes Off Grid.": centre_on & ~footprint_on & valid,
+                HITS_OBSTACLE: lethal,
+                "Trajectory Hits Unknown Region.": unknown,
+            }
+        )
+        return Verdict(_aggregate(pose_cost, valid, self.sum_scores), rejected)
+
+    def lower_bound(self, rollouts: Rollouts) -> FloatArray:
+        """The outline cost at the first, middle and last pose: a floor under the max (or sum) over all."""
+        radius = self._footprint.circumscribed_radius
+        on_grid = self._frame.costmap.contains(rollouts.extent + np.array([-radius, -radius, radius, radius]))
+        rows = np.flatnonzero(on_grid)
+        picks = np.stack([np.zeros_like(rows), rollouts.counts[rows] // 2, rollouts.counts[rows] - 1], axis=1)
+        costs = self._outline_costs(rollouts.poses[rows[:, None], picks].reshape(-1, 3))
+        bound = np.zeros(len(rollouts))
+        bound[rows] = np.where(costs == NO_INFORMATION, 0, costs).max(axis=-1).reshape(-1, 3).max(axis=1)
+        return bound
+
+    def _outline_costs(self, poses: FloatArray) -> np.ndarray:
+        """(P, M) costs of the cells under the outline at (P, 3) poses whose footprint lies on the grid."""
+        costmap = self._frame.costmap
+        c, s = np.cos(poses[:, 2:]), np.sin(poses[:, 2:])
+        col = (poses[:, :1] - costmap.origin[0]) / costmap.resolution
+        row = (poses[:, 1:2] - costmap.origin[1]) / costmap.resolution
+        u, v = self._outline[:, 0], self._outline[:, 1]
+        cols = (col + c * u - s * v).astype(np.intp)
+        rows = (row + s * u + c * v).astype(np.intp)
+        return costmap.costs.ravel()[rows * costmap.shape[1] + cols]
+
+    def confirm(self, rollouts: Rollouts, index: int) -> str | None:
+        costmap = self._frame.costmap
+        poses = rollouts.poses[index, : rollouts.counts[index]]
+        clearance = costmap.lookup(costmap.clearance, poses[:, :2])[0]
+        reach = self._footprint.circumscribed_radius + math.sqrt(2) * costmap.resolution
+        close = np.flatnonzero(clearance <= reach)
+        if not len(close):
+            return None
+        ordered = poses[close[np.argsort(clearance[close], kind="stable")]]
+        low, high = ordered[:, :2].min(axis=0) - reach, ordered[:, :2].max(axis=0) + reach
+        nearby = self._scan[((self._scan >= low) & (self._scan <= high)).all(axis=1)]
+        sensed = ObstacleSet(points=nearby, point_radius=POINT_RADIUS)
+        return HITS_OBSTACLE if self._checker.first_contact(ordered, (self._known[1], sensed)) >= 0 else None

@@ -1,0 +1,117 @@
+"""Velocity limits and the dynamic window of velocity samples (nav2's KinematicParameters and XYThetaIterator).
+
+Velocities are in ``base_link``: ``vx`` forward and ``vy`` left (m/s), ``wz`` yaw rate (rad/s).
+Accelerations are m/s² and rad/s²; deceleration limits are negative, as in nav2 parameter files.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from lpbench_core.errors import UserError
+from lpbench_core.geometry import FloatArray, Twist
+
+EPSILON = 1e-5  # slack (m/s, rad/s) on the window's upper end, as nav2's iterator allows
+
+
+@dataclass(frozen=True)
+class KinematicParameters:
+    """The drive limits DWB samples within (nav2 names). ``max_speed_xy`` bounds the planar speed."""
+
+    min_vel_x: float
+    max_vel_x: float
+    min_vel_y: float
+    max_vel_y: float
+    max_vel_theta: float
+    min_speed_xy: float
+    max_speed_xy: float
+    min_speed_theta: float
+    acc_lim_x: float
+    acc_lim_y: float
+    acc_lim_theta: float
+    decel_lim_x: float
+    decel_lim_y: float
+    decel_lim_theta: float
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> KinematicParameters:
+        kin = cls(**{name: float(params[name]) for name in cls.__dataclass_fields__})
+        for axis in ("x", "y", "theta"):
+            if getattr(kin, f"acc_lim_{axis}") < 0 or getattr(kin, f"decel_lim_{axis}") > 0:
+                raise UserError(f"dwb: acc_lim_{axis} must be >= 0 and decel_lim_{axis} <= 0 (nav2 sign convention)")
+        if kin.min_vel_x > kin.max_vel_x or kin.min_vel_y > kin.max_vel_y or kin.max_vel_theta < 0:
+            raise UserError(
+                "dwb: velocity limits need min_vel_x <= max_vel_x, min_vel_y <= max_vel_y, max_vel_theta >= 0"
+            )
+        return kin
+
+    def valid_speeds(self, twists: FloatArray) -> np.ndarray:
+        """Which (S, 3) twists [vx, vy, wz] are admissible (nav2's isValidSpeed): not faster than
+        ``max_speed_xy``, not both slower than ``min_speed_xy`` and ``min_speed_theta``, not standing still."""
+        vmag_sq = twists[:, 0] ** 2 + twists[:, 1] ** 2
+        theta = np.abs(twists[:, 2])
+        too_fast = self.max_speed_xy >= 0 and vmag_sq > self.max_speed_xy**2
+        too_slow = (
+            (self.min_speed_xy >= 0)
+            & (vmag_sq < self.min_speed_xy**2)
+            & (self.min_speed_theta >= 0)
+            & (theta < self.min_speed_theta)
+        )
+        still = (vmag_sq == 0.0) & (twists[:, 2] == 0.0)
+        return ~(too_fast | too_slow | still)
+
+
+def project_velocity(
+    v0: FloatArray | float, accel: float, decel: float, dt: FloatArray | float, target: FloatArray | float
+):
+    """Velocity after ``dt`` seconds of accelerating from ``v0`` towards ``target`` at the limits (never past it)."""
+    return np.where(np.less(v0, target), np.minimum(target, v0 + accel * dt), np.maximum(target, v0 + decel * dt))
+
+
+def axis_samples(
+    current: float, lowest: float, highest: float, accel: float, decel: float, dt: float, count: int
+) -> FloatArray:
+    """Evenly spaced velocities reachable on one axis within ``dt`` seconds, ascending (nav2's
+    OneDVelocityIterator): ``count`` values spanning the window, plus exactly 0 where the window crosses it."""
+    current = min(max(current, lowest), highest)
+    v_max = float(project_velocity(current, accel, decel, dt, highest))
+    v_min = float(project_velocity(current, accel, decel, dt, lowest))
+    if abs(v_max - v_min) < EPSILON:
+        return np.array([v_min])
+    increment = (v_max - v_min) / (max(2, count) - 1)
+    values = v_min + increment * np.arange(math.floor((v_max + EPSILON - v_min) / increment) + 1)
+    crossing = np.flatnonzero((values[:-1] < 0.0) & (values[1:] > 0.0))
+    return np.insert(values, crossing[:1] + 1, 0.0)
+
+
+@dataclass(frozen=True)
+class VelocitySampler:
+    """The dynamic window: every admissible (vx, vy, wz) combination reachable from the current twist
+    within ``dt`` under the acceleration limits, in nav2's iteration order (vx outer, wz inner)."""
+
+    kinematics: KinematicParameters
+    vx_samples: int
+    vy_samples: int
+    vtheta_samples: int
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any], kinematics: KinematicParameters) -> VelocitySampler:
+        counts = {name: int(params[name]) for name in ("vx_samples", "vy_samples", "vtheta_samples")}
+        if min(counts.values()) < 1:
+            raise UserError("dwb: vx_samples, vy_samples and vtheta_samples must be at least 1")
+        return cls(kinematics, **counts)
+
+    def samples(self, current: Twist, dt: float) -> FloatArray:
+        """(S, 3) twists [vx, vy, wz] (base_link) reachable from ``current`` within ``dt`` seconds."""
+        k = self.kinematics
+        vx = axis_samples(current.vx, k.min_vel_x, k.max_vel_x, k.acc_lim_x, k.decel_lim_x, dt, self.vx_samples)
+        vy = axis_samples(current.vy, k.min_vel_y, k.max_vel_y, k.acc_lim_y, k.decel_lim_y, dt, self.vy_samples)
+        wz = axis_samples(
+            current.wz, -k.max_vel_theta, k.max_vel_theta, k.acc_lim_theta, k.decel_lim_theta, dt, self.vtheta_samples
+        )
+        grid = np.stack(np.meshgrid(vx, vy, wz, indexing="ij"), axis=-1).reshape(-1, 3)
+        return grid[k.valid_speeds(grid)]

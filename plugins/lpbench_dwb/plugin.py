@@ -1,0 +1,124 @@
+"""Registers the ``dwb`` local planner. FCL and SciPy are imported only when a planner is built.
+
+Parameters carry nav2's names (``FollowPath.*`` keys without the prefix; critic parameters as
+``<Critic>.<name>``; the local costmap's as ``local_costmap.*``) and nav2's defaults, with these
+exceptions:
+
+- velocity and acceleration limits are the paper's MiR100 (max_vel_x 1.0 m/s, max_vel_theta 1.5 rad/s,
+  acc_lim_x 2.0 m/s², acc_lim_theta 2.5 rad/s², decel -2.0 / -2.5) where nav2 defaults to 0;
+- critics and their scales are those of nav2's tutorial configuration;
+- ``trajectory_generator_name`` defaults to the LimitedAccelGenerator, so every command stays within the
+  acceleration limits over one control period (nav2 defaults to the StandardTrajectoryGenerator);
+- ``trans_stopped_velocity`` is 0.1 m/s (nav2: 0.25): with the limited-acceleration window
+  (|decel_lim_x| * sim_period = 0.1 m/s wide) a stop can only be commanded from below that speed, so
+  RotateToGoal would otherwise demand an unreachable stop near the goal;
+- the local costmap is 5 m square (nav2's tutorial: 3 m), so rollouts at 1 m/s over 1.7 s stay on it.
+
+ROS-only settings (transform_tolerance, debug_trajectory_details, publishers, goal checkers) do not exist
+here: lpbench's runner judges goal arrival.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from lpbench_core.components import LocalPlannerComponent
+from lpbench_core.hookspecs import hookimpl
+from lpbench_core.robot import RobotModel
+
+DEFAULTS: dict[str, Any] = {
+    # KinematicParameters (m/s, rad/s, m/s², rad/s²)
+    "min_vel_x": 0.0,
+    "min_vel_y": 0.0,
+    "max_vel_x": 1.0,
+    "max_vel_y": 0.0,
+    "max_vel_theta": 1.5,
+    "min_speed_xy": 0.0,
+    "max_speed_xy": 1.0,
+    "min_speed_theta": 0.0,
+    "acc_lim_x": 2.0,
+    "acc_lim_y": 0.0,
+    "acc_lim_theta": 2.5,
+    "decel_lim_x": -2.0,
+    "decel_lim_y": 0.0,
+    "decel_lim_theta": -2.5,
+    # XYThetaIterator
+    "vx_samples": 20,
+    "vy_samples": 5,
+    "vtheta_samples": 20,
+    # trajectory generator
+    "trajectory_generator_name": "dwb_plugins::LimitedAccelGenerator",
+    "sim_time": 1.7,
+    "discretize_by_time": False,
+    "time_granularity": 0.5,
+    "linear_granularity": 0.05,
+    "angular_granularity": 0.025,
+    "include_last_point": True,
+    "limit_vel_cmd_in_traj": False,
+    "sim_period": 0.05,
+    # DWBLocalPlanner
+    "critics": ["RotateToGoal", "Oscillation", "BaseObstacle", "GoalAlign", "PathAlign", "PathDist", "GoalDist"],
+    "prune_plan": True,
+    "prune_distance": 2.0,
+    "shorten_transformed_plan": True,
+    "forward_prune_distance": 2.0,
+    "short_circuit_trajectory_evaluation": True,
+    "xy_goal_tolerance": 0.25,
+    "trans_stopped_velocity": 0.1,
+    "path_length_tolerance": 1.0,
+    # critics
+    "RotateToGoal.scale": 32.0,
+    "RotateToGoal.slowing_factor": 5.0,
+    "RotateToGoal.lookahead_time": -1.0,
+    "Oscillation.scale": 1.0,
+    "Oscillation.oscillation_reset_dist": 0.05,
+    "Oscillation.oscillation_reset_angle": 0.2,
+    "Oscillation.oscillation_reset_time": -1.0,
+    "Oscillation.x_only_threshold": 0.05,
+    "BaseObstacle.scale": 0.02,
+    "BaseObstacle.sum_scores": False,
+    "ObstacleFootprint.scale": 1.0,
+    "ObstacleFootprint.sum_scores": False,
+    "GoalAlign.scale": 24.0,
+    "GoalAlign.forward_point_distance": 0.1,
+    "GoalAlign.aggregation_type": "last",
+    "PathAlign.scale": 32.0,
+    "PathAlign.forward_point_distance": 0.1,
+    "PathAlign.aggregation_type": "last",
+    "PathDist.scale": 32.0,
+    "PathDist.aggregation_type": "last",
+    "GoalDist.scale": 24.0,
+    "GoalDist.aggregation_type": "last",
+    "PreferForward.scale": 1.0,
+    "PreferForward.penalty": 1.0,
+    "PreferForward.strafe_x": 0.1,
+    "PreferForward.strafe_theta": 0.2,
+    "PreferForward.theta_scale": 10.0,
+    "Twirling.scale": 1.0,
+    # local costmap (nav2_costmap_2d; m)
+    "local_costmap.width": 5.0,
+    "local_costmap.height": 5.0,
+    "local_costmap.resolution": 0.05,
+    "local_costmap.footprint_padding": 0.01,
+    "local_costmap.inflation_layer.inflation_radius": 0.55,
+    "local_costmap.inflation_layer.cost_scaling_factor": 10.0,
+}
+
+
+def make_dwb(params: Mapping[str, Any], robot: RobotModel) -> Any:
+    """A :class:`~lpbench_dwb.planner.DWBPlanner` for ``robot`` with nav2-named ``params``."""
+    from .planner import DWBPlanner
+
+    return DWBPlanner(params, robot)
+
+
+@hookimpl
+def lpbench_local_planners() -> list[LocalPlannerComponent]:
+    return [
+        LocalPlannerComponent(
+            name="dwb",
+            factory=make_dwb,
+            description="Dynamic window (nav2 DWB): sampled velocities rolled out and scored by critics on a local costmap",
+            defaults=DEFAULTS,
+        )
+    ]

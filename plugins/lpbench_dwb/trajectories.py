@@ -1,0 +1,174 @@
+"""Forward simulation of velocity samples into rollouts (nav2's StandardTrajectoryGenerator and
+LimitedAccelGenerator), vectorised over every sample and step at once.
+
+Poses are (x, y, yaw) in ``map`` (m, rad; yaw is not wrapped along a rollout); twists are [vx, vy, wz]
+in ``base_link`` (m/s, rad/s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any, Mapping
+
+import numpy as np
+from numpy.typing import NDArray
+
+from lpbench_core.errors import UserError
+from lpbench_core.geometry import FloatArray, Pose2D, Twist
+from lpbench_core.names import unknown_name_message
+
+from .kinematics import KinematicParameters, project_velocity
+
+STANDARD = "dwb_plugins::StandardTrajectoryGenerator"
+LIMITED_ACCEL = "dwb_plugins::LimitedAccelGenerator"
+GENERATORS = (STANDARD, LIMITED_ACCEL)
+
+
+@dataclass(frozen=True)
+class Rollouts:
+    """S simulated trajectories padded to a common length.
+
+    ``poses`` is (S, N, 3); rollout ``s`` has ``counts[s]`` poses, the first being the robot's pose, and
+    the padding repeats its last pose. ``step`` (S,) is the time between consecutive poses (s);
+    ``commands`` (S, 3) the twist each rollout would send to the base.
+    """
+
+    commands: FloatArray
+    poses: FloatArray
+    counts: NDArray[np.int64]
+    step: FloatArray
+
+    def __len__(self) -> int:
+        return len(self.commands)
+
+    @property
+    def valid(self) -> NDArray[np.bool_]:
+        """(S, N) mask of the real (unpadded) poses."""
+        return np.arange(self.poses.shape[1]) < self.counts[:, None]
+
+    @cached_property
+    def extent(self) -> FloatArray:
+        """(S, 4) bounding box [x_min, y_min, x_max, y_max] (m) of each rollout's positions."""
+        xy = self.poses[..., :2]
+        return np.concatenate([xy.min(axis=1), xy.max(axis=1)], axis=1)
+
+    @property
+    def last(self) -> FloatArray:
+        """(S, 3) final pose of each rollout."""
+        return self.poses[:, -1]
+
+    def take(self, index: NDArray[np.intp]) -> Rollouts:
+        """The rollouts at ``index``, trimmed to their own longest length."""
+        counts = self.counts[index]
+        width = int(counts.max()) if len(counts) else 1
+        return Rollouts(self.commands[index], self.poses[index, :width], counts, self.step[index])
+
+    def pose_at(self, time: float) -> FloatArray:
+        """(S, 3) poses ``time`` seconds into each rollout, linearly interpolated, clamped to its ends."""
+        position = np.clip(time / self.step, 0.0, self.counts - 1.0)
+        lower = np.floor(position).astype(int)
+        upper = np.minimum(lower + 1, self.counts - 1)
+        ratio = (position - lower)[:, None]
+        rows = np.arange(len(self))
+        return self.poses[rows, lower] * (1.0 - ratio) + self.poses[rows, upper] * ratio
+
+
+@dataclass(frozen=True)
+class TrajectoryGenerator:
+    """Rolls twists out over ``sim_time``.
+
+    With the standard generator the dynamic window spans ``sim_time`` and each rollout accelerates from the
+    current twist towards its sample under the limits; with the limited-acceleration generator the window
+    spans one control period (``sim_period``) and each sample is held constant. Steps are
+    ``linear_granularity`` metres / ``angular_granularity`` radians apart, or ``time_granularity`` seconds
+    with ``discretize_by_time``.
+    """
+
+    name: str
+    kinematics: KinematicParameters
+    sim_time: float
+    discretize_by_time: bool
+    time_granularity: float
+    linear_granularity: float
+    angular_granularity: float
+    include_last_point: bool
+    limit_vel_cmd_in_traj: bool
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any], kinematics: KinematicParameters) -> TrajectoryGenerator:
+        name = str(params["trajectory_generator_name"])
+        if name not in GENERATORS:
+            raise UserError(unknown_name_message("dwb trajectory_generator_name", name, GENERATORS))
+        generator = cls(
+            name=name,
+            kinematics=kinematics,
+            sim_time=float(params["sim_time"]),
+            discretize_by_time=bool(params["discretize_by_time"]),
+            time_granularity=float(params["time_granularity"]),
+            linear_granularity=float(params["linear_granularity"]),
+            angular_granularity=float(params["angular_granularity"]),
+            include_last_point=bool(params["include_last_point"]),
+            limit_vel_cmd_in_traj=bool(params["limit_vel_cmd_in_traj"]),
+        )
+        if (
+            min(
+                generator.sim_time,
+                generator.time_granularity,
+                generator.linear_granularity,
+                generator.angular_granularity,
+            )
+            <= 0
+        ):
+            raise UserError("dwb: sim_time, time_granularity, linear_granularity and angular_granularity must be > 0")
+        return generator
+
+    @property
+    def ramps(self) -> bool:
+        """Whether rollouts accelerate from the current twist (standard) instead of holding the sample."""
+        return self.name == STANDARD
+
+    def window_time(self, sim_period: float) -> float:
+        """The time (s) over which the velocity window reaches from the current twist."""
+        return self.sim_time if self.ramps else sim_period
+
+    def step_counts(self, twists: FloatArray) -> NDArray[np.int64]:
+        """Number of integration steps per twist (at least one)."""
+        if self.discretize_by_time:
+            steps = np.full(len(twists), np.ceil(self.sim_time / self.time_granularity))
+        else:
+            linear = np.hypot(twists[:, 0], twists[:, 1]) * self.sim_time / self.linear_granularity
+            angular = np.abs(twists[:, 2]) * self.sim_time / self.angular_granularity
+            steps = np.ceil(np.maximum(linear, angular))
+        return np.maximum(steps, 1).astype(np.int64)
+
+    def roll_out(self, start: Pose2D, current: Twist, twists: FloatArray) -> Rollouts:
+        """Simulate each (S, 3) twist from ``start`` (map) with Euler steps, as nav2 does."""
+        steps = self.step_counts(twists)
+        dt = self.sim_time / steps
+        k = np.arange(1, int(steps.max()) + 1)
+        active = (k <= steps[:, None]) * dt[:, None]  # the step's duration, 0 past the rollout's end
+        if self.ramps:
+            kin, elapsed = self.kinematics, k * dt[:, None]
+            vx = project_velocity(current.vx, kin.acc_lim_x, kin.decel_lim_x, elapsed, twists[:, :1])
+            vy = project_velocity(current.vy, kin.acc_lim_y, kin.decel_lim_y, elapsed, twists[:, 1:2])
+            wz = project_velocity(current.wz, kin.acc_lim_theta, kin.decel_lim_theta, elapsed, twists[:, 2:])
+        else:
+            vx, vy, wz = twists[:, :1], twists[:, 1:2], twists[:, 2:]
+        yaw = start.yaw + np.cumsum(wz * active, axis=1)
+        heading = np.empty_like(yaw)
+        heading[:, 0] = start.yaw
+        heading[:, 1:] = yaw[:, :-1]
+        c, s = np.cos(heading), np.sin(heading)
+        poses = np.empty((len(twists), len(k) + 1 + self.include_last_point, 3))
+        poses[:, 0] = start.as_array()
+        poses[:, 1 : len(k) + 1, 0] = start.x + np.cumsum((vx * c - vy * s) * active, axis=1)
+        poses[:, 1 : len(k) + 1, 1] = start.y + np.cumsum((vx * s + vy * c) * active, axis=1)
+        poses[:, 1 : len(k) + 1, 2] = yaw
+        if self.include_last_point:
+            poses[:, -1] = poses[:, -2]
+        if self.ramps and self.limit_vel_cmd_in_traj:
+            commands = np.column_stack([np.broadcast_to(v, (len(twists), len(k)))[:, 0] for v in (vx, vy, wz)])
+        else:
+            commands = twists
+        return Rollouts(commands, poses, steps + 1 + self.include_last_point, dt)
