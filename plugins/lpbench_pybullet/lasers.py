@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
+from .engine import pb
 
 from lpbench_core.geometry import FloatArray
 from lpbench_core.observation import LaserScan

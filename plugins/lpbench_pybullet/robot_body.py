@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as pb
+from .engine import pb
 
 from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Pose2D, Twist

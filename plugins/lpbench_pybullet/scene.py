@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as pb
+from .engine import pb
 
 from lpbench_core.geometry import FloatArray
 from lpbench_core.worlds import Obstacle

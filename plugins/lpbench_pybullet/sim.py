@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as pb
+from .engine import pb
 
 from lpbench_core.geometry import FloatArray, Pose2D, Twist, wrap_angle
 from lpbench_core.maps import KnownMap

@@ -1,0 +1,180 @@
+"""``build_report``: read a results folder and write its self-contained ``report.html``."""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import plotly.graph_objects as go
+
+from lpbench_core import results as results_store
+from lpbench_core.errors import UnknownComponentError
+from lpbench_core.outcome import Outcome
+from lpbench_core.registry import Registry
+from lpbench_core.results import Results
+from lpbench_core.scenario import RunSettings
+from lpbench_core.summary import HEADLINE, SIGNIFICANCE, Summary, summarise
+from lpbench_core.trace import Trace
+from lpbench_core.worlds import WorldInstance
+
+from . import figures, maps, render
+from .provenance import provenance
+from .series import MAX_PATH_POINTS, BoxStats, box_stats, ee_acceleration, thinned, turning_angle_points
+from .style import planner_colours
+from .tables import MetricColumn, metric_columns, pair_rows, summary_table, trial_table
+
+REPORT_NAME = "report.html"
+
+SECTIONS = ("outcomes", "ee_error", "trajectories", "turning", "distributions", "compute", "ee_acceleration")
+"""The page's figure sections, each a list of figures (empty when there is nothing to draw)."""
+
+EXTRA_DISTRIBUTIONS = ("ee_acc_rms", "ee_jerk_rms", "path_deviation_mean", "clearance_min", "compute_time_p95_ms")
+"""Metrics beyond Table I whose distributions the report shows when the results hold them."""
+
+
+@dataclass
+class CampaignTraces:
+    """What the figures need from every stored trace, read in one pass over the trials."""
+
+    paths: dict[str, dict[str, list[maps.DrawnTrial]]]
+    """scenario -> planner -> every trial's thinned path"""
+    compute: dict[tuple[str, str], BoxStats]
+    """(scenario, planner) -> compute time per cycle (ms) over all its trials"""
+    shown: dict[str, dict[str, Trace]]
+    """scenario -> planner -> the trace of its representative trial"""
+    shown_keys: dict[str, dict[str, str]]
+    scenes: dict[str, maps.MapScene]
+
+
+def _representatives(wide: pd.DataFrame) -> set[int]:
+    """Per cell, the id of the trial drawn alone: the first successful one by trial index, else the first one."""
+    order = wide.assign(failed=wide["outcome"] != Outcome.SUCCEEDED.value).sort_values(["failed", "trial_index"],
+                                                                                          kind="stable")
+    return {int(i) for i in order.groupby("cell", sort=False).head(1).index}
+
+
+def _instance(registry: Registry, world: str, variant: str) -> WorldInstance | None:
+    """The scene of ``world``'s ``variant``; ``None`` when no installed plugin provides that world."""
+    try:
+        return registry.world(world).instance(variant)
+    except UnknownComponentError:
+        return None
+
+
+def read_traces(stored: Results, wide: pd.DataFrame, registry: Registry) -> CampaignTraces:
+    """Load each trial's trace once and keep what the figures draw (``wide`` has a ``scenario`` label column)."""
+    shown_ids = _representatives(wide)
+    paths: dict[str, dict[str, list[maps.DrawnTrial]]] = defaultdict(lambda: defaultdict(list))
+    compute_ms: dict[tuple[str, str], list[np.ndarray]] = defaultdict(list)
+    shown: dict[str, dict[str, Trace]] = defaultdict(dict)
+    shown_keys: dict[str, dict[str, str]] = defaultdict(dict)
+    scenes: dict[str, maps.MapScene] = {}
+    for index, row in wide.iterrows():
+        trial_id = int(index)
+        trace = stored.trace(trial_id)
+        scenario, planner = row["scenario"], row["planner"]
+        paths[scenario][planner].append(maps.DrawnTrial(row["key"], thinned(trace.xy, MAX_PATH_POINTS),
+                                                         trace.succeeded))
+        compute_ms[(scenario, planner)].append(1e3 * trace.cycles.get("compute_s", np.empty(0)))
+        if trial_id in shown_ids:
+            shown[scenario][planner] = trace
+            shown_keys[scenario][planner] = row["key"]
+        if scenario not in scenes or (scenes[scenario].global_path is None and trace.global_path is not None):
+            scenes[scenario] = maps.MapScene(
+                instance=_instance(registry, row["world"], row["variant"]), start=trace.start, goal=trace.goal,
+                global_path=trace.global_path.xy if trace.global_path is not None else None, plan_key=row["key"])
+    compute = {cell: stats for cell, arrays in compute_ms.items()
+               if (stats := box_stats(np.concatenate(arrays))) is not None}
+    return CampaignTraces(paths, compute, shown, shown_keys, scenes)
+
+
+def _control_period_ms(trials: pd.DataFrame) -> float | None:
+    """The control period (ms) the trials ran at, when they all ran at the same one."""
+    periods = {RunSettings.from_mapping(json.loads(s).get("settings") or {}).control_period for s in trials["scenario"]}
+    return 1e3 * periods.pop() if len(periods) == 1 else None
+
+
+def _figures(stored: Results, wide: pd.DataFrame, summary: Summary, columns: list[MetricColumn],
+             registry: Registry) -> dict[str, list[render.Figure]]:
+    """The page's figures by section; each section a list of :class:`~lpbench_reports.render.Figure`."""
+    colours = planner_colours(summary.planners)
+    traces = read_traces(stored, wide, registry)
+    out: dict[str, list[render.Figure]] = {section: [] for section in SECTIONS}
+
+    def add(section: str, fig: go.Figure | None) -> None:
+        if fig is not None:
+            out[section].append(render.figure(f"fig-{section}-{len(out[section])}", fig))
+
+    add("outcomes", figures.outcome_bars(summary))
+    add("ee_error", figures.ee_error_bars(summary, colours))
+    for scenario in summary.scenarios:
+        scene = traces.scenes[scenario]
+        planners = [p for p in summary.planners if p in traces.paths[scenario]]
+        add("trajectories", maps.trajectory_map(scenario, scene, {p: traces.paths[scenario][p] for p in planners},
+                                                colours))
+        angles = {p: (traces.shown_keys[scenario][p], *turning_angle_points(trace.xy))
+                  for p, trace in traces.shown[scenario].items()}
+        add("turning", maps.turning_angle_map(scenario, scene, angles))
+        acc = {p: (traces.shown_keys[scenario][p], *ee_acceleration(trace))
+               for p, trace in traces.shown[scenario].items()}
+        add("ee_acceleration", figures.ee_acceleration_lines(scenario, acc, colours))
+    add("compute", figures.compute_time_boxes(traces.compute, summary.scenarios, summary.planners, colours,
+                                              _control_period_ms(stored.trials)))
+    for column in columns:
+        add("distributions", figures.metric_distribution(wide, column, summary.scenarios, summary.planners, colours))
+    return out
+
+
+def build_report(folder: Path, registry: Registry | None = None, out: Path | None = None) -> Path:
+    """Write the HTML report of the results in ``folder`` to ``out`` (default ``folder/report.html``).
+
+    ``registry`` describes the metrics (units, which direction is better) and the worlds drawn under the
+    trajectories; by default every installed plugin's.
+    """
+    folder = Path(folder)
+    registry = registry or Registry.load()
+    target = Path(out) if out is not None else folder / REPORT_NAME
+    with results_store.open(folder) as stored:
+        page = render.render(_context(stored, registry, folder))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(page, encoding="utf-8")
+    return target
+
+
+def _where(wide: pd.DataFrame) -> dict[str, str]:
+    """Per scenario label, the world / variant (/ task) it runs."""
+    out = {}
+    for scenario, group in wide.groupby("scenario", sort=False):
+        first = group.iloc[0]
+        parts = [first["world"], first["variant"]] + ([first["task"]] if pd.notna(first["task"]) else [])
+        out[scenario] = " / ".join(map(str, parts))
+    return out
+
+
+def _context(stored: Results, registry: Registry, folder: Path) -> dict[str, object]:
+    """The template's variables for the stored results."""
+    wide = stored.metrics_wide()
+    info = stored.info()
+    wide["scenario"] = wide["cell"].str.split("|").str[0]
+    stored_metrics = list(stored.metrics["name"].unique())
+    table_metrics = [m for m in HEADLINE if m in stored_metrics] or sorted(stored_metrics)
+    summary = summarise(stored, tuple(table_metrics))
+    values = registry.metric_values()
+    columns = metric_columns(summary.metrics, values)
+    extra = metric_columns([m for m in EXTRA_DISTRIBUTIONS if m in stored_metrics and m not in table_metrics], values)
+    return {
+        "title": (info.get("campaign") or {}).get("name") or folder.name,
+        "folder": str(folder.resolve()),
+        "trial_count": len(wide),
+        "summary": summary_table(summary, columns, _where(wide)),
+        "pairs": pair_rows(summary),
+        "significance": SIGNIFICANCE,
+        "trials": trial_table(wide, table_metrics),
+        "provenance": provenance(stored.trials, info),
+        "figures": (_figures(stored, wide, summary, columns + extra, registry) if len(wide)
+                    else {section: [] for section in SECTIONS}),
+    }

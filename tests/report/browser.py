@@ -1,0 +1,128 @@
+"""Headless Chromium for the report tests: load a page, let its scripts run, read back what happened.
+
+A probe script is put at the top of a copy of the page. It records script errors, rejected promises,
+``console.error`` calls and ``alert`` calls. After the page has loaded it reads what the tests check (the
+summary table's headers, whether each figure drew its SVG), sorts the trial table by sim time and filters
+it for "collision", and writes all of it as JSON into a ``<pre id="lpbench-probe">`` element;
+``--dump-dom`` then returns the DOM with it.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+import re
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars")
+VIRTUAL_TIME_MS = 15000
+TIMEOUT_S = 120
+
+PROBE = """<script>
+(function () {
+  var seen = [];
+  window.addEventListener("error", function (e) { seen.push("error: " + e.message); });
+  window.addEventListener("unhandledrejection", function (e) { seen.push("rejection: " + e.reason); });
+  var consoleError = console.error;
+  console.error = function () {
+    seen.push("console.error: " + Array.from(arguments).join(" "));
+    consoleError.apply(console, arguments);
+  };
+  window.alert = function (m) { seen.push("alert: " + m); };
+  window.addEventListener("load", function () { setTimeout(function () {
+    var texts = function (selector) {
+      return Array.from(document.querySelectorAll(selector)).map(function (e) { return e.textContent.trim(); });
+    };
+    var figures = {};
+    document.querySelectorAll("[data-figure]").forEach(function (holder) {
+      var div = document.getElementById(holder.dataset.figure);
+      figures[holder.dataset.figure] = {
+        svg: !!(div && div.querySelector(".main-svg")), text: div ? div.textContent : ""
+      };
+    });
+    var summaryText = document.getElementById("summary-table").innerText;
+    var bySimTime = Array.from(document.querySelectorAll("#trials thead th"))
+      .find(function (h) { return h.textContent.trim() === "sim_time_s"; });
+    bySimTime.click();
+    var shortest = document.querySelector("#trials tbody tr").cells[0].textContent;
+    var filter = document.getElementById("trial-filter");
+    filter.value = "collision";
+    filter.dispatchEvent(new Event("input"));
+    var filtered = Array.from(document.querySelectorAll("#trials tbody tr")).filter(function (r) { return !r.hidden; });
+    var probe = document.createElement("pre");
+    probe.id = "lpbench-probe";
+    probe.textContent = JSON.stringify({
+      errors: seen,
+      scenarios: texts("#summary-table tbody th[scope=row] .label"),
+      metrics: texts("#summary-table th.metric .label"),
+      planners: texts("#summary-table th.planner"),
+      best: texts("#summary-table td.best"),
+      significant: texts("#summary-table td.significant"),
+      figures: figures,
+      trials: document.querySelectorAll("#trials tbody tr").length,
+      scripts: Array.from(document.scripts).map(function (s) { return s.textContent.trim(); })
+        .filter(function (t) { return t.length < 100; }),
+      summaryText: summaryText,
+      shortest: shortest,
+      filtered: filtered.length,
+    });
+    document.body.appendChild(probe);
+  }, 0); });
+})();
+</script>"""
+
+
+def chromium() -> str:
+    """The Chromium executable; installed with apt-get when missing (skips when that is impossible)."""
+    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    if found:
+        return found
+    if not shutil.which("apt-get") or os.geteuid() != 0:
+        pytest.skip("headless Chromium is not installed and cannot be installed here (needs apt-get as root)")
+    env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+    for command in (["apt-get", "update"], ["apt-get", "install", "-y", "chromium"]):
+        done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=900, check=False)
+        if done.returncode != 0:
+            pytest.skip(f"could not install Chromium ({' '.join(command)}): {done.stderr.strip()[-300:]}")
+    found = shutil.which("chromium")
+    if not found:
+        pytest.skip("apt-get installed chromium but no chromium executable is on PATH")
+    return found
+
+
+@dataclass(frozen=True)
+class Page:
+    """What the probe saw in the loaded page, and the DOM as Chromium serialised it."""
+
+    probe: dict[str, Any]
+    dom: str
+
+
+def _run(binary: str, profile: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([binary, *FLAGS, f"--user-data-dir={profile}", f"--virtual-time-budget={VIRTUAL_TIME_MS}",
+                           *args], capture_output=True, text=True, timeout=TIMEOUT_S, check=True)
+
+
+def load(binary: str, report: Path, work: Path) -> Page:
+    """Open a probed copy of ``report`` and return what the probe recorded."""
+    probed = work / f"probed-{report.name}"
+    page = report.read_text(encoding="utf-8")
+    probed.write_text(page.replace("<head>", "<head>" + PROBE, 1), encoding="utf-8")
+    dom = _run(binary, work / "profile", "--dump-dom", probed.as_uri()).stdout
+    found = re.search(r'<pre id="lpbench-probe">(.*?)</pre>', dom, re.DOTALL)
+    assert found, "the probe never reported: the page did not finish loading"
+    return Page(json.loads(html.unescape(found.group(1))), dom)
+
+
+def screenshot(binary: str, report: Path, png: Path, width: int = 1400, height: int = 5000) -> Path:
+    """A PNG of the top ``height`` pixels of the rendered report."""
+    _run(binary, png.parent / "profile", f"--window-size={width},{height}", f"--screenshot={png}", report.as_uri())
+    return png

@@ -1,0 +1,42 @@
+"""The small campaign the report tests (and ``benchmarks/report_build.py``) build a report of.
+
+It runs the core's in-test components (kinematic simulator, straight-line global planner, go-to-goal
+local planner, the ``line`` world) in-process, with every installed plugin loaded too, so that the
+bundled metrics compute the paper's values on its traces. Scenario ``A`` is open; in the second one an
+unmapped wall stands across the route, so every trial there ends in a collision.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lpbench_core.campaign import parse_campaign
+from lpbench_core.executor import InProcessExecutor, run_campaign
+from lpbench_core.registry import Registry
+from lpbench_core.results import ResultsStore
+
+from tests.core.fakes import FAKE
+
+
+def fake_campaign(folder: Path, *, trials: int = 6, scenarios: tuple[str, str] = ("A", "A'"),
+                  planners: tuple[str, str] = ("fast", "slow")) -> Registry:
+    """Run the campaign into ``folder``: two scenarios (open, walled) x two planners (1.0 and 0.5 m/s)."""
+    registry = Registry.load([FAKE])
+    open_label, walled_label = scenarios
+    fast, slow = planners
+    spec = {
+        "name": "report-test",
+        "base_seed": 7,
+        "trials": trials,
+        "scenarios": [{"label": open_label, "world": "line"},
+                      {"label": walled_label, "world": "line", "variant": "wall"}],
+        "planners": {fast: {"plugin": "gotogoal", "params": {"speed": 1.0}},
+                     slow: {"plugin": "gotogoal", "params": {"speed": 0.5}}},
+        "simulator": "kinematic",
+        "global_planner": "straight",
+        "settings": {"stuck_window": 0.5},
+    }
+    campaign = parse_campaign(spec, registry)
+    with ResultsStore(folder) as store:
+        run_campaign(campaign, registry, store, InProcessExecutor(registry))
+    return registry

@@ -1,0 +1,38 @@
+"""Fixtures of the report tests: the campaign a report is built of, and the browser that opens it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import pytest
+
+from lpbench_core.registry import Registry
+
+from . import browser
+from .campaigns import fake_campaign
+
+Campaign = tuple[Path, Registry]
+
+
+@pytest.fixture(scope="session")
+def make_campaign(tmp_path_factory: pytest.TempPathFactory) -> Callable[..., Campaign]:
+    """``make_campaign(scenarios=(open, walled), planners=(fast, slow))`` runs the test campaign with those
+    labels into a fresh folder and returns (folder, registry). The one place that decides what a report
+    is built of: swap :func:`fake_campaign` for a small real campaign here."""
+
+    def make(**labels: tuple[str, str]) -> Campaign:
+        folder = tmp_path_factory.mktemp("campaign")
+        return folder, fake_campaign(folder, **labels)
+
+    return make
+
+
+@pytest.fixture(scope="session")
+def campaign(make_campaign: Callable[..., Campaign]) -> Campaign:
+    return make_campaign()
+
+
+@pytest.fixture(scope="session")
+def chromium() -> str:
+    return browser.chromium()
