@@ -154,6 +154,15 @@ class Footprint:
         cross = np.abs(edge[:, 0] * v[:, 1] - edge[:, 1] * v[:, 0])
         return float((cross / np.linalg.norm(edge, axis=1)).min())
 
+    def contains(self, points: FloatArray, margin: float = 0.0) -> np.ndarray:
+        """Which of the (N, 2) ``base_link`` points lie inside the footprint grown by ``margin`` (m) along
+        its edge normals."""
+        v, w = self.vertices, np.roll(self.vertices, -1, axis=0)
+        edge = w - v
+        outward = np.column_stack([edge[:, 1], -edge[:, 0]]) / np.linalg.norm(edge, axis=1)[:, None]
+        signed = np.einsum("nkd,kd->nk", np.asarray(points, dtype=float)[:, None, :] - v[None, :, :], outward)
+        return (signed <= margin).all(axis=1)
+
     def at(self, pose: Pose2D) -> FloatArray:
         """Vertices (K, 2) in the parent frame of ``pose``."""
         return pose.transform_points(self.vertices)

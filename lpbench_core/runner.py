@@ -13,12 +13,14 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+import numpy as np
+
 from .components import Component, MetricComponent
 from .errors import PlanningFailed
 from .geometry import Pose2D, Twist, wrap_angle
 from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
-from .observation import Observation
+from .observation import GroundTruth, Observation
 from .outcome import Outcome, TrialOutcome
 from .params import merge_params
 from .registry import Registry, kind_label
@@ -40,6 +42,11 @@ class TrialResult:
         return self.trace.outcome
 
 
+FOOTPRINT_CLEARING = 0.05
+"""Margin (m) around the footprint within which scan returns are not taken as obstacles for replanning:
+about the half-diagonal of a map cell, which a sensed point grows into on the map."""
+
+
 class TrialEnded(Exception):
     """Raised inside the loop to end the trial with an outcome."""
 
@@ -58,8 +65,8 @@ class TrialLoop:
     """One trial's state while it runs."""
 
     def __init__(self, sim: Simulator, global_planner: GlobalPlanner, local_planner: LocalPlanner,
-                 goal: Pose2D, settings: RunSettings, seed: int) -> None:
-        self.sim, self.gp, self.lp = sim, global_planner, local_planner
+                 goal: Pose2D, settings: RunSettings, seed: int, robot: RobotModel) -> None:
+        self.sim, self.gp, self.lp, self.robot = sim, global_planner, local_planner, robot
         self.goal, self.settings, self.seed = goal, settings, seed
         self.recorder = TraceRecorder()
         self.known: KnownMap = sim.known_map()
@@ -68,14 +75,22 @@ class TrialLoop:
         self.last_plan_t = -math.inf
         self.pending: deque[tuple[float, Twist]] = deque()
 
+    def sensed_points(self, obs: Observation) -> np.ndarray:
+        """Scan returns in ``map``, less those within :data:`FOOTPRINT_CLEARING` of the footprint: the robot
+        stands there, so they are noise or the robot itself (as a costmap clears the robot's footprint)."""
+        local = obs.scan_points()
+        outside = ~self.robot.footprint.contains(local, FOOTPRINT_CLEARING)
+        return obs.pose.transform_points(local[outside])
+
     def plan(self, obs: Observation, reason: str) -> None:
-        """Plan from the localised pose; replans also mark what the lasers see as occupied."""
-        known = self.known if reason == "initial" else self.known.with_points(obs.scan_points_in_map())
+        """Plan from the localised pose; replans also mark what the lasers see as occupied. A failure
+        raises :class:`PlanningFailed`."""
+        known = self.known if reason == "initial" else self.known.with_points(self.sensed_points(obs))
         started = time.perf_counter()
         try:
             path = self.gp.plan(obs.pose, self.goal, known, self.seed + len(self.recorder.plans))
-        except PlanningFailed as exc:
-            raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner: {exc.reason}") from None
+        except PlanningFailed:
+            raise
         except Exception as exc:
             raise TrialEnded(Outcome.ERROR, f"global planner raised {type(exc).__name__}: {exc}") from None
         self.recorder.plan(PlanRecord(obs.t, path, time.perf_counter() - started, reason))
@@ -83,10 +98,43 @@ class TrialLoop:
         self.lp.set_plan(path, self.goal, known)
 
     def replan(self, obs: Observation, reason: str) -> None:
+        """Plan anew; when that fails, back up (as nav2's BackUp recovery does) and try once more."""
         if self.replans >= self.settings.max_replans:
             raise TrialEnded(Outcome.PLANNER_FAILED, f"{reason}; gave up after {self.replans} replans")
         self.replans += 1
-        self.plan(obs, f"replan: {reason}")
+        try:
+            self.plan(obs, f"replan: {reason}")
+            return
+        except PlanningFailed as exc:
+            if self.settings.backup_distance <= 0.0:
+                raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner: {exc.reason}") from None
+        self.back_up()
+        try:
+            self.plan(self.sim.observe(), f"replan after backing up: {reason}")
+        except PlanningFailed as exc:
+            raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner, after backing up: {exc.reason}") from None
+
+    def back_up(self) -> None:
+        """Drive straight back ``backup_distance`` at ``backup_speed``, then stop (recorded as cycles)."""
+        s = self.settings
+        cycles = math.ceil(s.backup_distance / s.backup_speed / s.control_period)
+        for command in [Twist(-s.backup_speed, 0.0)] * cycles + [Twist()]:
+            self.recorder.cycle(self.sim.time, 0.0, command, {})
+            self.pending.append((self.sim.time, command))
+            self.step_cycle()
+
+    def step_cycle(self) -> GroundTruth:
+        """One control period of physics, applying due commands and recording every sample; a contact
+        ends the trial."""
+        for _ in range(self.settings.samples_per_cycle):
+            while self.pending and self.pending[0][0] <= self.sim.time + 1e-9:
+                self.sim.apply(self.pending.popleft()[1])
+            self.sim.step(1.0 / self.settings.record_rate)
+            gt = self.sim.ground_truth()
+            self.recorder.sample(gt)
+            if gt.contact:
+                raise TrialEnded(Outcome.COLLISION, f"collided with {gt.contact} at t={gt.t:.2f} s")
+        return gt
 
     def command(self, obs: Observation) -> tuple[Twist, float]:
         """The local planner's command and its compute time (s); faults end the trial."""
@@ -121,11 +169,14 @@ class TrialLoop:
 
     def run(self) -> TrialOutcome:
         s = self.settings
-        record_period = 1.0 / s.record_rate
         self.recorder.sample(self.sim.ground_truth())
         obs = self.sim.observe()
-        self.plan(obs, "initial")
+        try:
+            self.plan(obs, "initial")
+        except PlanningFailed as exc:
+            raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner: {exc.reason}") from None
         ref_pose, ref_t = self.sim.ground_truth().pose, self.sim.time
+        progress_pose, progress_t = ref_pose, ref_t
         while True:
             t = self.sim.time
             if t - self.t_goal_received >= s.timeout:
@@ -136,14 +187,7 @@ class TrialLoop:
             cmd, compute_s = self.command(obs)
             self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics())
             self.pending.append((t + self.delay(compute_s), cmd))
-            for _ in range(s.samples_per_cycle):
-                while self.pending and self.pending[0][0] <= self.sim.time + 1e-9:
-                    self.sim.apply(self.pending.popleft()[1])
-                self.sim.step(record_period)
-                gt = self.sim.ground_truth()
-                self.recorder.sample(gt)
-                if gt.contact:
-                    raise TrialEnded(Outcome.COLLISION, f"collided with {gt.contact} at t={gt.t:.2f} s")
+            gt = self.step_cycle()
             if (gt.pose.distance_to(self.goal) <= s.xy_goal_tolerance
                     and abs(wrap_angle(gt.pose.yaw - self.goal.yaw)) <= s.yaw_goal_tolerance):
                 return TrialOutcome(Outcome.SUCCEEDED, f"goal reached at t={gt.t:.2f} s")
@@ -151,6 +195,12 @@ class TrialLoop:
                 ref_pose, ref_t = gt.pose, gt.t
             elif gt.t - ref_t >= s.stuck_window:
                 raise TrialEnded(Outcome.STUCK, f"moved less than {s.stuck_distance} m in {s.stuck_window:g} s")
+            if gt.pose.distance_to(progress_pose) >= s.progress_distance:
+                progress_pose, progress_t = gt.pose, gt.t
+            elif gt.t - progress_t >= s.progress_window and s.replan != "never":
+                self.replan(self.sim.observe(), f"no progress: moved less than {s.progress_distance} m in "
+                                                f"{s.progress_window:g} s")
+                progress_pose, progress_t = gt.pose, gt.t
 
 
 def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None = None) -> TrialResult:
@@ -171,7 +221,7 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
     loop: TrialLoop | None = None
     try:
         sim.load(instance, robot, task.start, scenario.seed)
-        loop = TrialLoop(sim, global_planner, local_planner, task.goal, scenario.settings, scenario.seed)
+        loop = TrialLoop(sim, global_planner, local_planner, task.goal, scenario.settings, scenario.seed, robot)
         outcome = loop.run()
     except TrialEnded as ended:
         outcome = ended.outcome

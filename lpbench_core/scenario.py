@@ -22,9 +22,14 @@ class RunSettings:
     - ``xy_goal_tolerance`` (m), ``yaw_goal_tolerance`` (rad): the goal checker shared by every planner.
     - ``timeout``: sim time allowed from goal received; ``stuck_window``/``stuck_distance``: a base that
       moves less than ``stuck_distance`` (m) for ``stuck_window`` seconds is stuck.
+    - ``progress_window``/``progress_distance``: a base that moves less than ``progress_distance`` (m) in
+      ``progress_window`` seconds makes no progress, which counts as a local-planner failure (as nav2's
+      progress checker does): the runner replans, unless ``replan`` is ``never``.
     - ``planner_budget``: wall seconds one local-planner call may take.
     - ``replan``: ``never``, ``on_failure`` (when the local planner finds no command) or ``rate``
       (every ``1/replan_rate`` s, and on failure); at most ``max_replans`` replans.
+    - ``backup_distance`` (m), ``backup_speed`` (m/s): when a replan fails, the robot backs up this far
+      (as nav2's BackUp recovery) and the runner tries once more; 0 disables it.
     - ``latency``: ``lockstep`` (physics waits for the planner), ``measured`` (each call's compute time
       is charged as command delay), or a fixed delay in seconds. Delays are rounded up to the record period.
     """
@@ -36,14 +41,19 @@ class RunSettings:
     timeout: float = 240.0
     stuck_window: float = 15.0
     stuck_distance: float = 0.1
+    progress_window: float = 8.0
+    progress_distance: float = 0.3
     planner_budget: float = 2.0
     replan: ReplanPolicy = "on_failure"
     replan_rate: float = 0.5
     max_replans: int = 20
+    backup_distance: float = 0.3
+    backup_speed: float = 0.1
     latency: str | float = "lockstep"
 
     def __post_init__(self) -> None:
-        for name in ("control_rate", "record_rate", "timeout", "planner_budget", "stuck_window", "replan_rate"):
+        for name in ("control_rate", "record_rate", "timeout", "planner_budget", "stuck_window", "replan_rate",
+                     "progress_window", "backup_speed"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise UserError(f"run setting {name!r} must be a positive number, got {value!r}")

@@ -6,7 +6,12 @@ exceptions:
 
 - velocity and acceleration limits are the paper's MiR100 (max_vel_x 1.0 m/s, max_vel_theta 1.5 rad/s,
   acc_lim_x 2.0 m/s², acc_lim_theta 2.5 rad/s², decel -2.0 / -2.5) where nav2 defaults to 0;
-- critics and their scales are those of nav2's tutorial configuration;
+- critics and their scales are those of nav2's tutorial configuration, except that ObstacleFootprint
+  (scale 0.02, BaseObstacle's) takes BaseObstacle's place: BaseObstacle checks the cell under the base's
+  centre against the inscribed radius (0.293 m here), so the corners of a 0.90 x 0.586 m base reach
+  0.24 m further and it drives its front into obstacles straight ahead;
+- ``local_costmap.footprint_padding`` is 0.1 m (nav2: 0.01): the robot keeps room to turn on the spot,
+  which a replan from where it stopped needs;
 - ``trajectory_generator_name`` defaults to the LimitedAccelGenerator, so every command stays within the
   acceleration limits over one control period (nav2 defaults to the StandardTrajectoryGenerator);
 - ``trans_stopped_velocity`` is 0.1 m/s (nav2: 0.25): with the limited-acceleration window
@@ -57,7 +62,7 @@ DEFAULTS: dict[str, Any] = {
     "limit_vel_cmd_in_traj": False,
     "sim_period": 0.05,
     # DWBLocalPlanner
-    "critics": ["RotateToGoal", "Oscillation", "BaseObstacle", "GoalAlign", "PathAlign", "PathDist", "GoalDist"],
+    "critics": ["RotateToGoal", "Oscillation", "ObstacleFootprint", "GoalAlign", "PathAlign", "PathDist", "GoalDist"],
     "prune_plan": True,
     "prune_distance": 2.0,
     "shorten_transformed_plan": True,
@@ -77,7 +82,7 @@ DEFAULTS: dict[str, Any] = {
     "Oscillation.x_only_threshold": 0.05,
     "BaseObstacle.scale": 0.02,
     "BaseObstacle.sum_scores": False,
-    "ObstacleFootprint.scale": 1.0,
+    "ObstacleFootprint.scale": 0.02,
     "ObstacleFootprint.sum_scores": False,
     "GoalAlign.scale": 24.0,
     "GoalAlign.forward_point_distance": 0.1,

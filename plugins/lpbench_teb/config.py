@@ -8,6 +8,10 @@ carries over, with these exceptions:
   ``acc_lim_theta`` 2.5 rad/s²) instead of teb's 0.4 / 0.2 / 0.3 / 0.5 / 0.5;
 - ``footprint_model.line_start`` / ``line_end`` default to ``None``: the line is then derived from the
   robot's footprint (see :mod:`lpbench_teb.footprint`);
+- ``max_samples`` is 33 (teb: 500): every band size is an NLP of its own, compiled once per process, so
+  the sizes a band may take are all built when the planner is made (33 poses are three lookahead-long
+  bands at full speed, see ``TebPlanner.expected_sizes``); building a larger one mid-trial would stall
+  that cycle for a quarter of a second;
 - ``obstacles_per_pose`` and the ``ipopt.*`` keys are lpbench's own: the number of nearest scan points
   each band pose is kept away from, and the IPOPT settings of one solve.
 
@@ -31,7 +35,7 @@ DEFAULTS: dict[str, Any] = {
     "dt_ref": 0.3,
     "dt_hysteresis": 0.1,
     "min_samples": 3,
-    "max_samples": 500,
+    "max_samples": 33,
     "global_plan_overwrite_orientation": True,
     "global_plan_viapoint_sep": -1.0,
     "via_points_ordered": False,

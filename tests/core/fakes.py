@@ -68,12 +68,19 @@ class KinematicSim:
 
 
 class StraightLine:
+    """A straight path; ``fail`` makes it fail always, ``fail_replans_near`` fails replans that start
+    less than that far (m) from the first start, as a planner boxed in by what it sensed would."""
+
     def __init__(self, params, robot):
-        self.fail = params["fail"]
+        self.fail, self.fail_near = params["fail"], params["fail_replans_near"]
+        self.first = None
 
     def plan(self, start, goal, known_map, seed):
+        self.first = self.first or start
         if self.fail:
             raise PlanningFailed("no path (asked to fail)")
+        if start is not self.first and start.distance_to(self.first) < self.fail_near:
+            raise PlanningFailed("boxed in")
         return Path.from_xy(np.array([[start.x, start.y], [goal.x, goal.y]])).resampled(0.1)
 
 
@@ -103,6 +110,8 @@ class GoToGoal:
             raise PlanningFailed("blocked")
         if self.mode == "stand":
             return Twist()
+        if self.mode == "stall" and self.plans < 2:
+            return Twist()
         heading = math.atan2(self.goal.y - obs.pose.y, self.goal.x - obs.pose.x)
         err = math.remainder(heading - obs.pose.yaw, math.tau)
         return Twist(self.speed if abs(err) < 0.5 else 0.0, max(-1.5, min(1.5, 2.0 * err)))
@@ -131,12 +140,13 @@ LINE = parse_world({
 
 @hookimpl
 def lpbench_simulators():
-    return [SimulatorComponent("kinematic", KinematicSim, "unicycle", {"physics_rate": 100.0})]
+    return [SimulatorComponent("kinematic", KinematicSim, "unicycle", {"physics_rate": 400.0})]
 
 
 @hookimpl
 def lpbench_global_planners():
-    return [GlobalPlannerComponent("straight", StraightLine, "a straight line", {"fail": False})]
+    return [GlobalPlannerComponent("straight", StraightLine, "a straight line",
+                                   {"fail": False, "fail_replans_near": 0.0})]
 
 
 @hookimpl

@@ -86,8 +86,12 @@ def test_a_hanging_planner_costs_one_trial(tmp_path, registry):
 
 
 def stored_keys(db: Path) -> list[str]:
-    with sqlite3.connect(db) as conn:
-        return [row[0] for row in conn.execute("SELECT key FROM trials")]
+    """Keys stored so far; none while the run is still creating the file's tables."""
+    try:
+        with sqlite3.connect(db) as conn:
+            return [row[0] for row in conn.execute("SELECT key FROM trials")]
+    except sqlite3.OperationalError:
+        return []
 
 
 def test_killed_and_resumed_ends_with_exactly_every_trial(tmp_path, registry):

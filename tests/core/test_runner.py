@@ -129,3 +129,29 @@ def test_unknown_parameter_is_a_user_error(registry):
 def test_bad_run_settings(settings, words):
     with pytest.raises(UserError, match=words):
         RunSettings(**settings)
+
+
+def test_no_progress_triggers_a_replan(registry):
+    trace = run_trial(scenario("stall", progress_window=2.0), registry).trace
+    assert trace.outcome.outcome is Outcome.SUCCEEDED
+    assert [p.reason for p in trace.plans] == ["initial", "replan: no progress: moved less than 0.3 m in 2 s"]
+    assert trace.plans[1].t == pytest.approx(2.0, abs=0.06)
+
+
+def test_a_failed_replan_backs_up_and_tries_again(registry):
+    sc = scenario("fail_once")
+    sc = Scenario(**{**sc.__dict__, "global_planner": ComponentConfig("straight", {"fail_replans_near": 0.05})})
+    trace = run_trial(sc, registry).trace
+    assert trace.outcome.outcome is Outcome.SUCCEEDED
+    assert [p.reason for p in trace.plans] == ["initial", "replan after backing up: local planner: blocked"]
+    backing = trace.cycles["cmd_vx"] < 0
+    assert backing.sum() == 60  # 0.3 m at 0.1 m/s in 0.05 s cycles
+    assert trace.samples["x"].min() == pytest.approx(-0.3, abs=0.01)
+
+
+def test_a_replan_that_fails_after_backing_up_ends_the_trial(registry):
+    sc = scenario("fail_once")
+    sc = Scenario(**{**sc.__dict__, "global_planner": ComponentConfig("straight", {"fail_replans_near": 5.0})})
+    trace = run_trial(sc, registry).trace
+    assert trace.outcome.outcome is Outcome.PLANNER_FAILED
+    assert trace.outcome.message == "global planner, after backing up: boxed in"

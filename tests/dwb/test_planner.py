@@ -50,7 +50,7 @@ def test_straight_path_reaches_the_goal_and_keeps_to_the_path(make_planner):
     assert max(abs(p.y) for p in trace) < 0.1
     d = planner.diagnostics()
     assert d["samples"] > 300 and 0 < d["legal"] <= d["samples"]
-    assert set(d) >= {"cost", "critic.PathAlign", "critic.GoalDist", "critic.BaseObstacle", "sim_period"}
+    assert set(d) >= {"cost", "critic.PathAlign", "critic.GoalDist", "critic.ObstacleFootprint", "sim_period"}
     assert planner.last_trajectory.shape[1] == 3
 
 
@@ -81,7 +81,7 @@ def test_a_boxed_in_robot_fails_and_says_which_critic_rejected_what(make_planner
     planner.set_plan(straight_path((0, 0), (3, 0)), Pose2D(3, 0), known_map(w))
     with pytest.raises(
         PlanningFailed,
-        match=r"no legal trajectory: 0 of \d+ samples legal; BaseObstacle rejected \d+ \(Trajectory Hits Obstacle",
+        match=r"no legal trajectory: 0 of \d+ samples legal; ObstacleFootprint rejected \d+ \(Trajectory Hits Obstacle",
     ):
         planner.compute(observe(Pose2D(0, 0), outline_points(w.obstacles)))
     assert planner.diagnostics()["legal"] == 0.0

@@ -1,0 +1,129 @@
+"""How a differential-drive base moves between two SE(2) states, for OMPL's motion checks.
+
+OMPL's SE(2) space interpolates x, y and yaw together, so the footprint it checks may slide sideways,
+which a differential drive cannot do. A diff drive gets from one state to the next by turning on the
+spot to face the next position (or, reversing, to face away from it), driving straight to it, and
+turning on the spot to the next heading. :class:`TurnDriveTurn` checks exactly those poses, forwards
+first. Frames: ``map``; lengths in m, angles in rad.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+from ompl import base as ob
+
+from lpbench_core.geometry import FloatArray, Path, wrap_angle
+
+PoseCheck = Callable[[float, float, float], bool]
+
+
+def _turn(x: float, y: float, yaw_from: float, yaw_to: float, angle_step: float) -> FloatArray:
+    turn = float(wrap_angle(yaw_to - yaw_from))
+    steps = max(math.ceil(abs(turn) / angle_step), 1)
+    yaw = yaw_from + turn * np.arange(1, steps + 1) / steps
+    return np.column_stack([np.full(steps, x), np.full(steps, y), yaw])
+
+
+def drive_heading(start: FloatArray, end: FloatArray, reverse: bool = False) -> float:
+    """The heading (rad) a diff drive holds while driving straight from ``start`` to ``end``."""
+    heading = math.atan2(end[1] - start[1], end[0] - start[0])
+    return float(wrap_angle(heading + math.pi)) if reverse else heading
+
+
+def turn_drive_turn(start: FloatArray, end: FloatArray, step: float, angle_step: float,
+                    reverse: bool = False) -> FloatArray:
+    """Poses (K, 3) along the diff-drive motion from ``start`` to ``end`` (x, y, yaw), driving forwards or
+    in ``reverse``, the start excluded, at most ``step`` m of driving or ``angle_step`` rad of turning apart."""
+    x0, y0, yaw0 = start
+    x1, y1, yaw1 = end
+    distance = math.hypot(x1 - x0, y1 - y0)
+    if distance < 1e-9:
+        return _turn(x1, y1, yaw0, yaw1, angle_step)
+    heading = drive_heading(start, end, reverse)
+    steps = max(math.ceil(distance / step), 1)
+    f = np.arange(1, steps + 1) / steps
+    drive = np.column_stack([x0 + f * (x1 - x0), y0 + f * (y1 - y0), np.full(steps, heading)])
+    return np.vstack([_turn(x0, y0, yaw0, heading, angle_step), drive, _turn(x1, y1, heading, yaw1, angle_step)])
+
+
+class TurnDriveTurn(ob.MotionValidator):
+    """Valid when ``valid`` holds at every pose of the diff-drive motion between the two states, driven
+    forwards or, where ``reversing`` is allowed and forwards is not free, backwards.
+
+    ``radius`` (m) is the farthest point of the footprint from its centre: turning steps move it by at
+    most ``step`` m, as driving steps do.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, valid: PoseCheck, step: float, radius: float,
+                 reversing: bool) -> None:
+        super().__init__(si)
+        self.valid, self.step, self.angle_step = valid, step, step / max(radius, step)
+        self.directions = (False, True) if reversing else (False,)
+
+    def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:  # noqa: N802 - OMPL's name
+        start = np.array([s1.getX(), s1.getY(), s1.getYaw()])
+        return self.reverse(start, np.array([s2.getX(), s2.getY(), s2.getYaw()])) is not None
+
+    def reverse(self, start: FloatArray, end: FloatArray) -> bool | None:
+        """How the motion between two (x, y, yaw) poses is free: ``False`` forwards, ``True`` backwards,
+        ``None`` not at all."""
+        return next((r for r in self.directions if self.free(turn_drive_turn(start, end, self.step,
+                                                                                 self.angle_step, r))), None)
+
+    def free(self, poses: FloatArray) -> bool:
+        return all(self.valid(x, y, yaw) for x, y, yaw in poses)
+
+    def shortcut(self, states: FloatArray) -> FloatArray:
+        """The states (N, 3) with every state skipped that a free motion can go past: from each kept state
+        on, the farthest later state it reaches directly. OMPL's own simplifier is not used here: its
+        smoothing moves states without asking this validator."""
+        kept = [0]
+        while kept[-1] < len(states) - 1:
+            here = kept[-1]
+            kept.append(next(j for j in range(len(states) - 1, here, -1)
+                             if j == here + 1 or self.reverse(states[here], states[j]) is not None))
+        return np.asarray(states, dtype=float)[kept]
+
+    def align_headings(self, states: FloatArray) -> FloatArray:
+        """The states (N, 3) with each inner heading set to the one the robot arrives with, so it turns
+        straight from one segment's heading to the next, wherever that is free too; where it is not, the
+        planned heading (whose turns were checked) stays."""
+        out = np.array(states, dtype=float)
+        for i in range(1, len(out) - 1):
+            arriving = self.reverse(out[i - 1], out[i])
+            if arriving is None or np.hypot(*(out[i, :2] - out[i - 1, :2])) < 1e-9:
+                continue
+            candidate = out[i].copy()
+            candidate[2] = drive_heading(out[i - 1], out[i], arriving)
+            if self.reverse(out[i - 1], candidate) is not None and self.reverse(candidate, out[i + 1]) is not None:
+                out[i] = candidate
+        return out
+
+    def path(self, states: FloatArray, spacing: float) -> Path:
+        """The path through free states (N, 3): waypoints at most ``spacing`` metres apart along each straight
+        segment, holding the heading it is driven with (backwards segments face away from their end), the
+        first and last being the start and the goal.
+
+        Read pairwise as "turn on the spot, then drive straight", the path makes exactly the motions that
+        were checked: where a state's heading is not the one the robot arrives with, the state itself is a
+        waypoint, for the turn on the spot through its heading.
+        """
+        states = np.asarray(states, dtype=float)
+        pieces = [states[:1]]
+        arriving = states[0, 2]
+        for a, b in zip(states[:-1], states[1:]):
+            if len(pieces) > 1 and abs(wrap_angle(a[2] - arriving)) > 1e-9:
+                pieces.append(a[None, :])
+            arriving = a[2]
+            distance = math.hypot(b[0] - a[0], b[1] - a[1])
+            if distance < 1e-9:
+                continue
+            arriving = drive_heading(a, b, bool(self.reverse(a, b)))
+            f = np.arange(1, math.ceil(distance / spacing) + 1) / math.ceil(distance / spacing)
+            pieces.append(np.column_stack([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), np.full(len(f), arriving)]))
+        out = np.vstack(pieces)
+        out[-1, 2] = states[-1, 2]
+        return Path(out)
