@@ -169,6 +169,11 @@ def parse_campaign(spec: Mapping[str, Any], registry: Registry, source: FsPath |
     return Campaign(str(spec.get("name", source.stem if source else "campaign")), dict(spec), tuple(trials), source)
 
 
-def load_campaign(path: FsPath | str | None, registry: Registry) -> Campaign:
+def load_campaign(path: FsPath | str | None, registry: Registry, planners: tuple[str, ...] = ()) -> Campaign:
+    """The campaign in ``path`` (default: the built-in one), with the local-planner plugins ``planners``
+    added as configurations of their own, with their defaults."""
     path = FsPath(path) if path else default_campaign_path()
-    return parse_campaign(read_yaml(path), registry, path)
+    spec = read_yaml(path)
+    if planners:
+        spec["planners"] = {**(spec.get("planners") or {}), **{name: {"plugin": name} for name in planners}}
+    return parse_campaign(spec, registry, path)

@@ -205,13 +205,17 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
               help="Wall-clock seconds a trial may take before it is killed and recorded as an error.")
 @click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
               help="Also load this importable module as a plugin (repeatable).")
+@click.option("--planner", "planners", multiple=True, metavar="NAME",
+              help="Also benchmark this local-planner plugin, with its defaults (repeatable).")
+@click.option("--no-report", is_flag=True, help="Do not write DIR/report.html.")
 def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, scheduler: str | None,
-        dask_local: int | None, trial_limit: float, plugin_modules: tuple[str, ...]) -> None:
-    """Run a campaign (default: the built-in quick campaign) and print its summary."""
+        dask_local: int | None, trial_limit: float, plugin_modules: tuple[str, ...], planners: tuple[str, ...],
+        no_report: bool) -> None:
+    """Run a campaign (default: the built-in quick campaign), print its summary, write its report."""
     if scheduler and dask_local:
         raise click.UsageError("--scheduler and --dask-local exclude each other")
     registry = _registry(plugin_modules)
-    spec = load_campaign(campaign, registry)
+    spec = load_campaign(campaign, registry, planners)
     console = _console(stderr=True)
     with ResultsStore(out) as store:
         todo = len(pending_trials(spec, store, resume))
@@ -237,6 +241,24 @@ def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, sch
     console.print(f"{done.ran} trials run ({done.failed} did not succeed), {done.skipped} already stored, "
                   f"{len(spec.trials)} in the campaign; results in {out / results.DB_NAME}")
     _print_summary(out, as_json=False)
+    if not no_report:
+        console.print(f"report: {_build_report(out, registry)}")
+
+
+def _build_report(folder: Path, registry: Registry, out: Path | None = None) -> Path:
+    """The report builder, imported when needed: plotly and jinja2 take a while to import."""
+    from lpbench_reports import build_report
+
+    return build_report(folder, registry, out)
+
+
+@cli.command()
+@click.argument("folder", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), default=None, help="Where to write it [FOLDER/report.html].")
+def report(folder: Path, out: Path | None) -> None:
+    """Build the HTML report of the trials stored in FOLDER."""
+    results.open(folder).close()  # a folder without results is a user error, before any work
+    click.echo(_build_report(folder, _registry(), out))
 
 
 def _console(stderr: bool = False) -> Console:

@@ -50,6 +50,8 @@ def files(tmp_path):
         (["show", "{dir}/empty"], "no results at {dir}/empty"),
         (["show", "{dir}"], "not an lpbench results file"),
         (["check", "nothing_like_it"], "unknown local planner 'nothing_like_it'"),
+        (["report", "{dir}/empty"], "no results at {dir}/empty"),
+        (["run", "--planner", "purepursiut"], "unknown local planner 'purepursiut'"),
     ],
 )
 def test_user_mistakes_exit_2_with_one_line(files, args, expected):
@@ -63,7 +65,7 @@ def test_user_mistakes_exit_2_with_one_line(files, args, expected):
 
 
 def test_help_on_every_command():
-    for command in ("plugins", "worlds", "trial", "run", "show", "check"):
+    for command in ("plugins", "worlds", "trial", "run", "show", "check", "report"):
         proc = lpbench(command, "--help")
         assert proc.returncode == 0 and "Usage: lpbench" in proc.stdout, command
 
