@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-from .engine import pb
 
 from lpbench_core.geometry import FloatArray
 from lpbench_core.observation import LaserScan
 from lpbench_core.robot import LaserMount
 
+from .engine import pb
 from .scene import SCAN_MASK
 
 

@@ -9,12 +9,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .engine import pb
 
 from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Pose2D, Twist
 from lpbench_core.robot import RobotModel
 
+from .engine import pb
 from .scene import FLOOR_GROUP, MOVING_GROUP, ROBOT_GROUP, STATIC_GROUP
 
 HIDDEN_RGBA = (0.0, 0.0, 0.0, 0.0)

@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .engine import pb
 
 from lpbench_core.geometry import FloatArray
 from lpbench_core.worlds import Obstacle
+
+from .engine import pb
 
 RAY_GROUP = 1
 FLOOR_GROUP = 2

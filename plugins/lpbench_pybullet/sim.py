@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .engine import pb
 
 from lpbench_core.geometry import FloatArray, Pose2D, Twist, wrap_angle
 from lpbench_core.maps import KnownMap
@@ -29,6 +28,7 @@ from lpbench_core.worlds import WorldInstance
 
 from .clearance import FootprintClearance
 from .drive import DiffDriveController, WheelOdometry
+from .engine import pb
 from .lasers import LaserArray
 from .noise import LocalisationError, NoiseStreams
 from .params import SimulatorParams
