@@ -1,7 +1,7 @@
-"""The pybullet module, imported without the build banner its C library prints on standard output.
+"""The pybullet module, imported without the build banner its C library prints on standard error.
 
-The banner would corrupt machine-readable output such as ``lpbench trial --json``; it is written by C
-``printf``, so it is silenced at the file-descriptor level, not through ``sys.stdout``.
+The banner is written by C ``printf`` at import, so it is silenced at the file-descriptor level; a
+trial's output then carries only what lpbench has to say.
 """
 
 from __future__ import annotations
@@ -13,16 +13,16 @@ from types import ModuleType
 
 
 def _import_quietly() -> ModuleType:
-    sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = os.dup(2)
     devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
     try:
         import pybullet
 
         ctypes.CDLL(None).fflush(None)
     finally:
-        os.dup2(saved, 1)
+        os.dup2(saved, 2)
         os.close(saved)
         os.close(devnull)
     return pybullet
