@@ -6,6 +6,7 @@ time (the physics is single-threaded), so other load on the machine changes them
 
 from __future__ import annotations
 
+import os
 import time
 from importlib import resources
 from pathlib import Path
@@ -45,6 +46,13 @@ def main() -> None:
         sim.lasers.scan(*sim.body.base_transform())
     scan = (time.process_time() - start) / SCANS
 
+    sim.lasers.threads = 0  # the scan_threads: 0 setting, all cores; wall time, as CPU time adds threads up
+    start = time.perf_counter()
+    for _ in range(SCANS):
+        sim.lasers.scan(*sim.body.base_transform())
+    scan_all_cores = (time.perf_counter() - start) / SCANS
+    sim.lasers.threads = params.scan_threads
+
     start = time.process_time()
     for _ in range(SCANS):
         sim.observe()
@@ -55,7 +63,8 @@ def main() -> None:
     print(f"physics_rate: {params.physics_rate:g} Hz")
     print(f"real_time_factor_physics: {DRIVE_TIME / physics:.1f} x")
     print(f"real_time_factor_with_ground_truth_at_80hz: {DRIVE_TIME / recorded:.1f} x")
-    print(f"scan_both_lasers: {scan * 1e3:.3f} ms ({sim.lasers.ray_count} rays)")
+    print(f"scan_both_lasers: {scan * 1e3:.3f} ms ({sim.lasers.ray_count} rays, one thread, CPU time)")
+    print(f"scan_both_lasers_all_cores: {scan_all_cores * 1e3:.3f} ms (wall time, {os.cpu_count()} cores)")
     print(f"observe: {observe * 1e3:.3f} ms")
 
 

@@ -21,9 +21,11 @@ class LaserArray:
     """
 
     def __init__(
-        self, client: int, lasers: tuple[LaserMount, ...], noise_std: tuple[float, ...], rng: np.random.Generator
+        self, client: int, lasers: tuple[LaserMount, ...], noise_std: tuple[float, ...], rng: np.random.Generator,
+        threads: int = 1,
     ) -> None:
         self.client = client
+        self.threads = threads
         self.lasers = lasers
         self.rng = rng
         counts = [round(s.fov / s.resolution) + 1 for s in lasers]
@@ -52,7 +54,8 @@ class LaserArray:
             return ()
         starts = self._starts @ rotation.T + origin
         ends = self._ends @ rotation.T + origin
-        hits = pb.rayTestBatch(starts, ends, collisionFilterMask=SCAN_MASK, physicsClientId=self.client)
+        hits = pb.rayTestBatch(starts, ends, collisionFilterMask=SCAN_MASK, numThreads=self.threads,
+                               physicsClientId=self.client)
         body = np.fromiter((h[0] for h in hits), dtype=np.int64, count=len(hits))
         ranges = np.fromiter((h[2] for h in hits), dtype=float, count=len(hits)) * self._max_range
         if self._noise is not None:

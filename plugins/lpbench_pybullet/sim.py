@@ -89,7 +89,7 @@ class PybulletSimulator:
             scan_scale * (laser.noise_std if p.scan_noise_std is None else p.scan_noise_std)
             for laser in self.robot.lasers
         )
-        self.lasers = LaserArray(self.client, self.robot.lasers, scan_std, noise.scan)
+        self.lasers = LaserArray(self.client, self.robot.lasers, scan_std, noise.scan, p.scan_threads)
         dx, dy, dyaw = (
             scale * np.array([p.start_noise_xy, p.start_noise_xy, p.start_noise_yaw]) * noise.start.standard_normal(3)
         )
