@@ -24,6 +24,10 @@ from .trace import SAMPLE_COLUMNS, PlanRecord, Trace
 from .worlds import World
 
 
+BLOCK_GAP = 0.3
+"""Gap (m) between the robot's front and the wall across the corridor in the blocked-corridor check."""
+
+
 def _descriptor_problems(component: Component) -> Iterator[str]:
     if not component.description.strip():
         yield "the descriptor has no description"
@@ -86,12 +90,14 @@ def check_local_planner(component: Component, robot: RobotModel, budget_s: float
             return problems
     if pose.x <= task.start.x + 0.05:
         problems.append(f"made no progress along a free corridor in 1 s (x moved {pose.x - task.start.x:.3f} m)")
-    blocked = scenes.observation(world, robot, Pose2D(world.task(None).goal.x / 2 - 0.8, 0.0), variant="unmapped")
+    block_face = min(o.outline()[:, 0].min() for o in world.variants["unmapped"].add)
+    front = float(robot.footprint.vertices[:, 0].max())
+    blocked = scenes.observation(world, robot, Pose2D(block_face - BLOCK_GAP - front, 0.0), variant="unmapped")
     _call(problems, "set_plan()", lambda: planner.set_plan(path, task.goal, scenes.known_map(world)))
     try:
         cmd = planner.compute(blocked)
         if isinstance(cmd, Twist) and cmd.vx > 0.5 * limits.max_vel_x:
-            problems.append(f"drives at {cmd.vx:.2f} m/s towards a wall 0.3 m ahead instead of slowing or failing")
+            problems.append(f"drives at {cmd.vx:.2f} m/s towards a wall {BLOCK_GAP} m ahead instead of slowing or failing")
     except PlanningFailed:
         pass
     except Exception as exc:
