@@ -92,7 +92,7 @@ def main() -> None:
         print(f"{label}.compute_max: {ms.max():.2f} ms")
         if label == "dwb":
             print(f"dwb.samples: {int(np.median([d.get('samples', 0) for d in diagnostics]))} trajectories")
-        else:
+        elif label == "teb":
             for key, unit in (("band_size", "poses"), ("obstacles", "points")):
                 values = [d[key] for d in diagnostics if key in d]
                 print(f"teb.{key}_p50: {np.median(values):.0f} {unit}")
