@@ -78,13 +78,6 @@ class KnownMap:
         out[inside] = self.grid[i[inside], j[inside]] >= OCCUPIED
         return out
 
-    def occupied_points(self) -> FloatArray:
-        """Centres (N, 2) of the occupied cells, in ``map``."""
-        i, j = np.nonzero(self.grid >= OCCUPIED)
-        return np.column_stack(
-            [self.origin[0] + (j + 0.5) * self.resolution, self.origin[1] + (i + 0.5) * self.resolution]
-        )
-
     def with_points(self, points: FloatArray) -> KnownMap:
         """This map with sensed obstacle points (N, 2, map frame) marked occupied, for replanning."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)

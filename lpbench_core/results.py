@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path as FsPath
-from typing import Any, Iterator, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
@@ -289,10 +289,6 @@ class Results:
             wall_time_s=wall_time,
             meta=meta_d,
         )
-
-    def iter_traces(self) -> Iterator[tuple[int, Trace]]:
-        for trial_id in self.trials.index:
-            yield int(trial_id), self.trace(int(trial_id))
 
 
 def open(path: FsPath | str) -> Results:  # noqa: A001 - the store's public entry point reads as results.open

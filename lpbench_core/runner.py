@@ -37,10 +37,6 @@ class TrialResult:
     trace: Trace
     metrics: Mapping[str, float]
 
-    @property
-    def outcome(self) -> TrialOutcome:
-        return self.trace.outcome
-
 
 FOOTPRINT_CLEARING = 0.05
 """Margin (m) around the footprint within which scan returns are not taken as obstacles for replanning:

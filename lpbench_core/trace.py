@@ -121,10 +121,6 @@ class TraceRecorder:
     def plan(self, record: PlanRecord) -> None:
         self.plans.append(record)
 
-    @property
-    def last_sample_time(self) -> float | None:
-        return self._samples[-1][0] if self._samples else None
-
     def freeze(self, *, start: Pose2D, goal: Pose2D, outcome: TrialOutcome, t_goal_received: float, t_end: float,
                wall_time_s: float, meta: dict[str, object] | None = None) -> Trace:
         samples = _columns(self._samples, SAMPLE_COLUMNS)
