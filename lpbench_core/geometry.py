@@ -11,8 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 FloatArray = NDArray[np.float64]
+
+_ROUNDING_SLACK_M = 1e-9
+"""Widens the search for candidate segments so that rounding can never leave the nearest one out."""
 
 
 def wrap_angle(angle: float | FloatArray) -> float | FloatArray:
@@ -123,6 +127,18 @@ class Path:
         x, y, yaw = self.poses[index]
         return Pose2D(float(x), float(y), float(yaw))
 
+    def ahead_of(self, x: float, y: float) -> Path:
+        """The rest of the path from its point nearest to (x, y) (m, ``map``), which starts it."""
+        if len(self) < 2:
+            return self
+        starts, edges = self.xy[:-1], np.diff(self.xy, axis=0)
+        point = np.array([[x, y]])
+        k = int(np.argmin(segment_distances(np.repeat(point, len(starts), axis=0), starts, edges)))
+        squared = float(edges[k] @ edges[k])
+        along = min(max(float((point[0] - starts[k]) @ edges[k]) / squared, 0.0), 1.0) if squared > 0.0 else 0.0
+        nearest = np.append(starts[k] + along * edges[k], self.poses[k, 2])
+        return Path(np.vstack([nearest, self.poses[k + 1:]]))
+
 
 @dataclass(frozen=True)
 class Footprint:
@@ -166,3 +182,34 @@ class Footprint:
     def at(self, pose: Pose2D) -> FloatArray:
         """Vertices (K, 2) in the parent frame of ``pose``."""
         return pose.transform_points(self.vertices)
+
+
+def distances_to_polyline(points: FloatArray, polyline: FloatArray) -> FloatArray:
+    """Exact distance (m) from each of the (M, 2) points to the nearest point of the polyline's segments.
+
+    A one-point polyline is a point. Only segments that can be nearest are measured: the segment whose
+    midpoint is nearest (a k-d tree query) bounds the distance from above, and a segment lies no closer
+    than its midpoint's distance less half its length.
+    """
+    if len(points) == 0:
+        return np.empty(0)
+    if len(polyline) == 1:
+        return np.linalg.norm(points - polyline[0], axis=1)
+    starts, edges = polyline[:-1], np.diff(polyline, axis=0)
+    tree = cKDTree(starts + 0.5 * edges)
+    bound, _ = tree.query(points)
+    reach = 0.5 * np.linalg.norm(edges, axis=1).max() + _ROUNDING_SLACK_M
+    candidates = tree.query_ball_point(points, bound + reach)
+    counts = np.fromiter(map(len, candidates), dtype=np.intp, count=len(points))
+    segment = np.concatenate(candidates).astype(np.intp)
+    point = np.repeat(np.arange(len(points)), counts)
+    distances = segment_distances(points[point], starts[segment], edges[segment])
+    return np.minimum.reduceat(distances, np.cumsum(counts) - counts)
+
+
+def segment_distances(points: FloatArray, starts: FloatArray, edges: FloatArray) -> FloatArray:
+    """Distance (m) of each point to its segment ``starts + [0, 1] * edges`` (row by row, (K, 2) each)."""
+    relative = points - starts
+    squared = np.einsum("ij,ij->i", edges, edges)
+    along = np.divide(np.einsum("ij,ij->i", relative, edges), squared, out=np.zeros(len(points)), where=squared > 0.0)
+    return np.linalg.norm(relative - np.clip(along, 0.0, 1.0)[:, None] * edges, axis=1)

@@ -17,7 +17,7 @@ import numpy as np
 
 from .components import Component, MetricComponent
 from .errors import PlanningFailed
-from .geometry import Pose2D, Twist, wrap_angle
+from .geometry import Path, Pose2D, Twist, distances_to_polyline, wrap_angle
 from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
 from .observation import GroundTruth, Observation
@@ -41,6 +41,12 @@ class TrialResult:
 FOOTPRINT_CLEARING = 0.05
 """Margin (m) around the footprint within which scan returns are not taken as obstacles for replanning:
 about the half-diagonal of a map cell, which a sensed point grows into on the map."""
+
+
+def due(t: float, last: float, rate: float) -> bool:
+    """Whether something done at ``rate`` (Hz), last at ``last`` (s), is due at ``t`` (s); sums of control
+    periods fall short of whole periods by rounding, which the tolerance absorbs."""
+    return t - last >= 1.0 / rate - 1e-9
 
 
 class TrialEnded(Exception):
@@ -69,6 +75,8 @@ class TrialLoop:
         self.replans = 0
         self.t_goal_received = sim.time
         self.last_plan_t = -math.inf
+        self.last_check_t = -math.inf
+        self.path: Path | None = None
         self.pending: deque[tuple[float, Twist]] = deque()
 
     def sensed_points(self, obs: Observation) -> np.ndarray:
@@ -91,6 +99,7 @@ class TrialLoop:
             raise TrialEnded(Outcome.ERROR, f"global planner raised {type(exc).__name__}: {exc}") from None
         self.recorder.plan(PlanRecord(obs.t, path, time.perf_counter() - started, reason))
         self.last_plan_t = obs.t
+        self.path = path
         self.lp.set_plan(path, self.goal, known)
 
     def replan(self, obs: Observation, reason: str) -> None:
@@ -109,6 +118,29 @@ class TrialLoop:
             self.plan(self.sim.observe(), f"replan after backing up: {reason}")
         except PlanningFailed as exc:
             raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner, after backing up: {exc.reason}") from None
+
+    def path_blocked(self, obs: Observation) -> bool:
+        """Whether a scan return lies closer to the path ahead of the robot than the footprint's inscribed
+        radius: the robot cannot follow the path past it."""
+        if self.path is None:
+            return False
+        points = self.sensed_points(obs)
+        if not len(points):
+            return False
+        ahead = self.path.ahead_of(obs.pose.x, obs.pose.y)
+        return bool(distances_to_polyline(points, ahead.xy).min() < self.robot.footprint.inscribed_radius)
+
+    def check_path(self, obs: Observation) -> None:
+        """Replan when sensed obstacles block the path; when no other path is found, keep this one (the
+        local planner may still find a way past)."""
+        self.last_check_t = obs.t
+        if self.replans >= self.settings.max_replans or not self.path_blocked(obs):
+            return
+        self.replans += 1
+        try:
+            self.plan(obs, "replan: path blocked by sensed obstacles")
+        except PlanningFailed:
+            pass
 
     def back_up(self) -> None:
         """Drive straight back ``backup_distance`` at ``backup_speed``, then stop (recorded as cycles)."""
@@ -178,8 +210,10 @@ class TrialLoop:
             if t - self.t_goal_received >= s.timeout:
                 raise TrialEnded(Outcome.TIMEOUT, f"goal not reached within {s.timeout:g} s")
             obs = self.sim.observe()
-            if s.replan == "rate" and t - self.last_plan_t >= 1.0 / s.replan_rate:
+            if s.replan == "rate" and due(t, self.last_plan_t, s.replan_rate):
                 self.replan(obs, "periodic")
+            elif s.replan == "on_blocked" and due(t, self.last_check_t, s.path_check_rate):
+                self.check_path(obs)
             cmd, compute_s = self.command(obs)
             self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics())
             self.pending.append((t + self.delay(compute_s), cmd))

@@ -9,8 +9,8 @@ from typing import Any, Literal, Mapping
 from .errors import UserError
 from .names import unknown_name_message
 
-ReplanPolicy = Literal["never", "on_failure", "rate"]
-REPLAN_POLICIES = ("never", "on_failure", "rate")
+ReplanPolicy = Literal["never", "on_failure", "on_blocked", "rate"]
+REPLAN_POLICIES = ("never", "on_failure", "on_blocked", "rate")
 
 
 @dataclass(frozen=True)
@@ -26,8 +26,11 @@ class RunSettings:
       ``progress_window`` seconds makes no progress, which counts as a local-planner failure (as nav2's
       progress checker does): the runner replans, unless ``replan`` is ``never``.
     - ``planner_budget``: wall seconds one local-planner call may take.
-    - ``replan``: ``never``, ``on_failure`` (when the local planner finds no command) or ``rate``
-      (every ``1/replan_rate`` s, and on failure); at most ``max_replans`` replans.
+    - ``replan``: ``never``; ``on_failure`` (when the local planner finds no command); ``on_blocked``
+      (on failure, and when a check every ``1/path_check_rate`` s finds a scan return closer to the path
+      ahead than the footprint's inscribed radius, as nav2's IsPathValid finds inscribed cost on it; a
+      replan that finds no path then keeps the old one); or ``rate`` (every ``1/replan_rate`` s, and on
+      failure). At most ``max_replans`` replans.
     - ``backup_distance`` (m), ``backup_speed`` (m/s): when a replan fails, the robot backs up this far
       (as nav2's BackUp recovery) and the runner tries once more; 0 disables it.
     - ``latency``: ``lockstep`` (physics waits for the planner), ``measured`` (each call's compute time
@@ -44,8 +47,9 @@ class RunSettings:
     progress_window: float = 8.0
     progress_distance: float = 0.3
     planner_budget: float = 2.0
-    replan: ReplanPolicy = "on_failure"
+    replan: ReplanPolicy = "on_blocked"
     replan_rate: float = 0.5
+    path_check_rate: float = 1.0
     max_replans: int = 20
     backup_distance: float = 0.3
     backup_speed: float = 0.1
@@ -53,7 +57,7 @@ class RunSettings:
 
     def __post_init__(self) -> None:
         for name in ("control_rate", "record_rate", "timeout", "planner_budget", "stuck_window", "replan_rate",
-                     "progress_window", "backup_speed"):
+                     "path_check_rate", "progress_window", "backup_speed"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise UserError(f"run setting {name!r} must be a positive number, got {value!r}")

@@ -13,11 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from lpbench_core.components import MetricValue
-from lpbench_core.geometry import wrap_angle
+from lpbench_core.geometry import distances_to_polyline, wrap_angle
 from lpbench_core.trace import Trace
 
 from .base import TraceMetric
-from .polyline import displacements, distances_to_polyline, path_length, spaced_points, turning_angles
+from .polyline import displacements, path_length, spaced_points, turning_angles
 from .signals import time_integral
 
 MIN_STEP_M = 0.05

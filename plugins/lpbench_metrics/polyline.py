@@ -1,4 +1,5 @@
-"""Geometry of planar polylines: spacing, turning angles, curvature and distance to a path.
+"""Geometry of planar polylines: spacing, turning angles and curvature (distances to a path are in
+:mod:`lpbench_core.geometry`).
 
 Points are (N, 2) arrays of x, y in ``map`` (m); angles are radians.
 """
@@ -6,15 +7,11 @@ Points are (N, 2) arrays of x, y in ``map`` (m); angles are radians.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from lpbench_core.geometry import FloatArray
 
 _SEARCH_BLOCK = 64
 """Samples examined at once when looking for the next point ``min_step`` away (doubles while none is)."""
-
-_ROUNDING_SLACK_M = 1e-9
-"""Widens the search for candidate segments so that rounding can never leave the nearest one out."""
 
 
 def path_length(points: FloatArray) -> float:
@@ -76,34 +73,3 @@ def menger_curvature(points: FloatArray) -> FloatArray:
     twice_area = np.abs(ab[:, 0] * bc[:, 1] - ab[:, 1] * bc[:, 0])
     sides = np.linalg.norm(ab, axis=1) * np.linalg.norm(bc, axis=1) * np.linalg.norm(ac, axis=1)
     return np.divide(2.0 * twice_area, sides, out=np.full(len(sides), np.inf), where=sides > 0.0)
-
-
-def distances_to_polyline(points: FloatArray, polyline: FloatArray) -> FloatArray:
-    """Exact distance (m) from each of the (M, 2) points to the nearest point of the polyline's segments.
-
-    A one-point polyline is a point. Only segments that can be nearest are measured: the segment whose
-    midpoint is nearest (a k-d tree query) bounds the distance from above, and a segment lies no closer
-    than its midpoint's distance less half its length.
-    """
-    if len(points) == 0:
-        return np.empty(0)
-    if len(polyline) == 1:
-        return np.linalg.norm(points - polyline[0], axis=1)
-    starts, edges = polyline[:-1], np.diff(polyline, axis=0)
-    tree = cKDTree(starts + 0.5 * edges)
-    bound, _ = tree.query(points)
-    reach = 0.5 * np.linalg.norm(edges, axis=1).max() + _ROUNDING_SLACK_M
-    candidates = tree.query_ball_point(points, bound + reach)
-    counts = np.fromiter(map(len, candidates), dtype=np.intp, count=len(points))
-    segment = np.concatenate(candidates).astype(np.intp)
-    point = np.repeat(np.arange(len(points)), counts)
-    distances = segment_distances(points[point], starts[segment], edges[segment])
-    return np.minimum.reduceat(distances, np.cumsum(counts) - counts)
-
-
-def segment_distances(points: FloatArray, starts: FloatArray, edges: FloatArray) -> FloatArray:
-    """Distance (m) of each point to its segment ``starts + [0, 1] * edges`` (row by row, (K, 2) each)."""
-    relative = points - starts
-    squared = np.einsum("ij,ij->i", edges, edges)
-    along = np.divide(np.einsum("ij,ij->i", relative, edges), squared, out=np.zeros(len(points)), where=squared > 0.0)
-    return np.linalg.norm(relative - np.clip(along, 0.0, 1.0)[:, None] * edges, axis=1)

@@ -155,3 +155,24 @@ def test_a_replan_that_fails_after_backing_up_ends_the_trial(registry):
     trace = run_trial(sc, registry).trace
     assert trace.outcome.outcome is Outcome.PLANNER_FAILED
     assert trace.outcome.message == "global planner, after backing up: boxed in"
+
+
+def test_a_path_blocked_by_what_the_lasers_see_is_replanned(registry):
+    # The wall is not on the map; the straight planner plans through it again, so every check replans.
+    trace = run_trial(scenario(variant="wall"), registry).trace
+    blocked = [p for p in trace.plans if p.reason == "replan: path blocked by sensed obstacles"]
+    assert [p.t for p in blocked] == pytest.approx([0.0, 1.0, 2.0], abs=1e-9)
+    assert trace.meta["replans"] == 3
+
+
+def test_blocked_path_checks_are_off_with_replanning_on_failure_only(registry):
+    trace = run_trial(scenario(variant="wall", replan="on_failure"), registry).trace
+    assert [p.reason for p in trace.plans] == ["initial"]
+
+
+def test_a_blocked_path_with_no_other_path_is_kept(registry):
+    sc = scenario(variant="wall")
+    sc = Scenario(**{**sc.__dict__, "global_planner": ComponentConfig("straight", {"fail_replans_near": 5.0})})
+    trace = run_trial(sc, registry).trace
+    assert [p.reason for p in trace.plans] == ["initial"]
+    assert trace.outcome.outcome is Outcome.COLLISION  # the local planner drove on along the old path
