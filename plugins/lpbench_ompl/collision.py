@@ -3,7 +3,8 @@
 The planar scene is extruded into a slab of height :data:`SLAB_HEIGHT` centred on z = 0: every mapped
 obstacle (box or upright cylinder), every sensed point (a box one map cell wide at the centre of its cell)
 and four walls just outside the map bounds. Obstacle heights do not matter: the known map is a floor plan.
-All coordinates are in ``map`` (m, rad).
+:class:`PoseChecker` answers most pose queries from the map's distance transform and asks fcl only about
+poses near obstacles. All coordinates are in ``map`` (m, rad).
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ from dataclasses import dataclass
 
 import fcl
 import numpy as np
+from scipy.ndimage import distance_transform_edt
 
 from lpbench_core.geometry import FloatArray
-from lpbench_core.maps import KnownMap
+from lpbench_core.maps import OCCUPIED, KnownMap
 from lpbench_core.worlds import Obstacle
 
 SLAB_HEIGHT = 1.0
@@ -159,3 +161,50 @@ class CollisionWorld:
         result = data.result
         name = next(self._names[id(g)] for g in (result.o1, result.o2) if id(g) in self._names)
         return Proximity(float(result.min_distance), name)
+
+
+class PoseChecker:
+    """Whether a body is free at poses of ``world``, deciding from the distance transform of the map grid
+    where it can and with fcl where it cannot.
+
+    ``distance`` holds, per cell, the distance (m) from its centre to the nearest occupied cell centre (the
+    map's edge counts as occupied). Every obstacle point lies within a cell diagonal of an occupied centre
+    (the grid marks cells whose centres are within half a cell of an obstacle, and obstacles are at least
+    a cell wide), and a pose lies within half a diagonal of its cell's centre. So a pose whose cell is
+    farther than the body's outer radius plus 1.5 diagonals from occupied centres is free, and one whose
+    cell is nearer than its inscribed radius less a diagonal is not.
+    """
+
+    def __init__(self, world: CollisionWorld, body: Body) -> None:
+        self.world, self.body = world, body
+        m = world.known_map
+        occupied = np.pad(m.grid >= OCCUPIED, 1, constant_values=True)
+        self.distance = distance_transform_edt(~occupied) * m.resolution
+        self.origin = (m.origin[0] - m.resolution, m.origin[1] - m.resolution)
+        self.resolution = m.resolution
+        diagonal = math.sqrt(2.0) * m.resolution
+        v = body.vertices
+        edges = np.roll(v, -1, axis=0) - v
+        inner = float((np.abs(edges[:, 0] * v[:, 1] - edges[:, 1] * v[:, 0]) / np.linalg.norm(edges, axis=1)).min())
+        self.free_beyond = float(np.linalg.norm(v, axis=1).max()) + 1.5 * diagonal
+        self.hit_within = inner - diagonal
+
+    def _cell_distance(self, x: FloatArray, y: FloatArray) -> FloatArray:
+        rows, cols = self.distance.shape
+        i = np.clip(((y - self.origin[1]) / self.resolution).astype(np.intp), 0, rows - 1)
+        j = np.clip(((x - self.origin[0]) / self.resolution).astype(np.intp), 0, cols - 1)
+        return self.distance[i, j]
+
+    def __call__(self, x: float, y: float, yaw: float) -> bool:
+        """Whether the body is free at one pose."""
+        d = float(self._cell_distance(np.array(x), np.array(y)))
+        if d > self.free_beyond:
+            return True
+        return d >= self.hit_within and not self.world.collides(self.body.at(x, y, yaw))
+
+    def all_free(self, poses: FloatArray) -> bool:
+        """Whether the body is free at every one of the (K, 3) poses."""
+        d = self._cell_distance(poses[:, 0], poses[:, 1])
+        if (d < self.hit_within).any():
+            return False
+        return all(not self.world.collides(self.body.at(x, y, yaw)) for x, y, yaw in poses[d <= self.free_beyond])

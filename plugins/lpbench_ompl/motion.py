@@ -17,7 +17,8 @@ from ompl import base as ob
 
 from lpbench_core.geometry import FloatArray, Path, wrap_angle
 
-PoseCheck = Callable[[float, float, float], bool]
+PosesCheck = Callable[[FloatArray], bool]
+"""Whether a body is free at every one of (K, 3) poses."""
 
 
 def _turn(x: float, y: float, yaw_from: float, yaw_to: float, angle_step: float) -> FloatArray:
@@ -50,17 +51,17 @@ def turn_drive_turn(start: FloatArray, end: FloatArray, step: float, angle_step:
 
 
 class TurnDriveTurn(ob.MotionValidator):
-    """Valid when ``valid`` holds at every pose of the diff-drive motion between the two states, driven
+    """Valid when ``free`` holds for the poses of the diff-drive motion between the two states, driven
     forwards or, where ``reversing`` is allowed and forwards is not free, backwards.
 
     ``radius`` (m) is the farthest point of the footprint from its centre: turning steps move it by at
     most ``step`` m, as driving steps do.
     """
 
-    def __init__(self, si: ob.SpaceInformation, valid: PoseCheck, step: float, radius: float,
+    def __init__(self, si: ob.SpaceInformation, free: PosesCheck, step: float, radius: float,
                  reversing: bool) -> None:
         super().__init__(si)
-        self.valid, self.step, self.angle_step = valid, step, step / max(radius, step)
+        self.free, self.step, self.angle_step = free, step, step / max(radius, step)
         self.directions = (False, True) if reversing else (False,)
 
     def checkMotion(self, s1: ob.State, s2: ob.State) -> bool:  # noqa: N802 - OMPL's name
@@ -72,9 +73,6 @@ class TurnDriveTurn(ob.MotionValidator):
         ``None`` not at all."""
         return next((r for r in self.directions if self.free(turn_drive_turn(start, end, self.step,
                                                                                  self.angle_step, r))), None)
-
-    def free(self, poses: FloatArray) -> bool:
-        return all(self.valid(x, y, yaw) for x, y, yaw in poses)
 
     def shortcut(self, states: FloatArray) -> FloatArray:
         """The states (N, 3) with every state skipped that a free motion can go past: from each kept state

@@ -38,7 +38,7 @@ from lpbench_core.geometry import Footprint, Path, Pose2D
 from lpbench_core.maps import KnownMap
 from lpbench_core.names import unknown_name_message
 
-from .collision import Body, CollisionWorld, inflate
+from .collision import Body, CollisionWorld, PoseChecker, inflate
 from .objectives import OBJECTIVES, make_objective
 from .motion import TurnDriveTurn
 from .paths import poses_of, resample
@@ -219,15 +219,13 @@ class OmplPlanner:
         ou.setLogLevel(ou.LOG_INFO if s.verbose else ou.LOG_NONE)
         setup = og.SimpleSetup(space)
         si = setup.getSpaceInformation()
-        setup.setStateValidityChecker(
-            lambda state: not world.collides(grown.at(state.getX(), state.getY(), state.getYaw()))
-        )
+        check = PoseChecker(world, grown)
+        setup.setStateValidityChecker(lambda state: check(state.getX(), state.getY(), state.getYaw()))
         si.setStateValidityCheckingResolution(s.collision_check_resolution / space.getMaximumExtent())
         motions = None
         if self.diff_drive:
             radius = float(np.linalg.norm(grown.vertices, axis=1).max())
-            motions = TurnDriveTurn(si, lambda x, y, yaw: not world.collides(grown.at(x, y, yaw)),
-                                    s.collision_check_resolution, radius, reversing)
+            motions = TurnDriveTurn(si, check.all_free, s.collision_check_resolution, radius, reversing)
             si.setMotionValidator(motions)
         setup.setStartAndGoalStates(self._state(space, start), self._state(space, goal))
         objective = make_objective(

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from importlib import resources
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from lpbench_core.geometry import Footprint, Pose2D
-from lpbench_ompl.collision import BOUNDARY, SENSED, Body, CollisionWorld, inflate
+from lpbench_core.worlds import load_world
+from lpbench_ompl.collision import BOUNDARY, SENSED, Body, CollisionWorld, PoseChecker, inflate
 
 from .conftest import known_map
 from .footprint_check import colliding_poses
@@ -54,3 +58,20 @@ def test_each_object_is_named_in_overlaps(robot, gap_world):
     # the points fill the 5 cm cells spanning y = 3.00-3.05 m
     assert world.nearest(body.at(8.0, 4.0, 0.0)).distance == pytest.approx(4.0 - 0.293 - 3.05, abs=1e-6)
     assert world.overlapping(body.at(9.5, 4.5, 0.0)) == []
+
+
+@pytest.mark.parametrize("name", ["playground", "office", "warehouse"])
+def test_the_distance_transform_shortcut_agrees_with_fcl(robot, name):
+    world = load_world(Path(str(resources.files("lpbench_worlds") / f"{name}.yaml")))
+    rng = np.random.default_rng(1)
+    x0, y0, x1, y1 = world.bounds
+    known = known_map(world).with_points(rng.uniform([x0, y0], [x1, y1], (40, 2)))
+    collisions = CollisionWorld(known)
+    body = Body(inflate(robot.footprint.vertices, 0.25))
+    check = PoseChecker(collisions, body)
+    poses = rng.uniform([x0, y0, -np.pi], [x1, y1, np.pi], (3000, 3))
+    expected = np.array([not collisions.collides(body.at(*p)) for p in poses])
+    assert [check(*p) for p in poses] == expected.tolist()
+    assert 0.2 < expected.mean() < 0.9
+    for chunk in np.array_split(np.arange(len(poses)), 300):
+        assert check.all_free(poses[chunk]) == expected[chunk].all()
