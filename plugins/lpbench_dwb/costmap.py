@@ -60,13 +60,16 @@ class CostmapSettings:
 
 @dataclass(frozen=True)
 class LocalCostmap:
-    """One cycle's costmap: ``costs`` (uint8) and ``clearance`` (m, from each cell centre to the nearest
-    lethal cell centre, inf without any)."""
+    """One cycle's costmap: ``costs`` (uint8), ``clearance`` (m, from each cell centre to the nearest
+    lethal cell centre, inf without any), ``reach`` (m, the clearance within which a cell costs anything)
+    and ``unknown`` (cells off the known map)."""
 
     costs: NDArray[np.uint8]
     origin: tuple[float, float]
     resolution: float
     clearance: FloatArray
+    reach: float
+    unknown: NDArray[np.bool_]
 
     @classmethod
     def build(
@@ -97,7 +100,7 @@ class LocalCostmap:
         lethal = sensed | ((static >= OCCUPIED) & ~unknown)
         costs, clearance = _inflate(lethal, res, inscribed_radius, settings)
         costs[unknown & (costs < INSCRIBED_INFLATED_OBSTACLE)] = NO_INFORMATION
-        return cls(costs, origin, res, clearance)
+        return cls(costs, origin, res, clearance, _reach(settings), unknown)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -128,6 +131,11 @@ class LocalCostmap:
         return grid[i, j], inside
 
 
+def _reach(settings: CostmapSettings) -> float:
+    """The inflation radius (m) rounded up to whole cells, as nav2 inflates."""
+    return math.ceil(settings.inflation_radius / settings.resolution) * settings.resolution + 1e-9
+
+
 def _inflate(
     lethal: NDArray[np.bool_], res: float, inscribed_radius: float, settings: CostmapSettings
 ) -> tuple[NDArray[np.uint8], FloatArray]:
@@ -137,8 +145,7 @@ def _inflate(
     distance = distance_transform_edt(~lethal) * res
     beyond = np.maximum(distance - inscribed_radius, 0.0)
     decay = (INSCRIBED_INFLATED_OBSTACLE - 1) * np.exp(-settings.cost_scaling_factor * beyond)
-    reach = math.ceil(settings.inflation_radius / res) * res + 1e-9
-    costs = np.where(distance <= reach, decay, FREE_SPACE).astype(np.uint8)
+    costs = np.where(distance <= _reach(settings), decay, FREE_SPACE).astype(np.uint8)
     costs[distance <= inscribed_radius] = INSCRIBED_INFLATED_OBSTACLE
     costs[lethal] = LETHAL_OBSTACLE
     return costs, distance

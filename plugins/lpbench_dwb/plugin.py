@@ -10,8 +10,6 @@ exceptions:
   (scale 0.02, BaseObstacle's) takes BaseObstacle's place: BaseObstacle checks the cell under the base's
   centre against the inscribed radius (0.293 m here), so the corners of a 0.90 x 0.586 m base reach
   0.24 m further and it drives its front into obstacles straight ahead;
-- ``local_costmap.footprint_padding`` is 0.1 m (nav2: 0.01): the robot keeps room to turn on the spot,
-  which a replan from where it stopped needs;
 - ``trajectory_generator_name`` defaults to the LimitedAccelGenerator, so every command stays within the
   acceleration limits over one control period (nav2 defaults to the StandardTrajectoryGenerator);
 - ``trans_stopped_velocity`` is 0.1 m/s (nav2: 0.25): with the limited-acceleration window

@@ -12,7 +12,7 @@ from lpbench_core.geometry import FloatArray, Footprint
 from lpbench_core.maps import KnownMap
 
 from ..collision import FootprintChecker, ObstacleSet
-from ..costmap import FREE_SPACE, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, LocalCostmap
+from ..costmap import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, LocalCostmap
 from ..plan import densify
 from ..trajectories import Rollouts
 from .base import Critic, Frame, Verdict, first_failures
@@ -64,7 +64,7 @@ class ObstacleFootprintCritic(Critic):
         self._footprint = footprint
         self._checker = FootprintChecker(footprint)
         self._frame: Frame | None = None
-        self._outline = footprint.vertices  # outline points in cells (base_link / resolution)
+        self._outline = np.empty(0, dtype=np.complex64)  # outline points in cells (base_link / resolution), x + 1j * y
         self._concern: FloatArray = np.empty((0, 0))
         self._known: tuple[KnownMap, ObstacleSet] | None = None
         self._scan: FloatArray = np.empty((0, 2))
@@ -73,11 +73,12 @@ class ObstacleFootprintCritic(Critic):
         costmap = frame.costmap
         self._frame = frame
         vertices = self._footprint.vertices
-        self._outline = densify(np.vstack([vertices, vertices[:1]]), costmap.resolution)[:-1] / costmap.resolution
-        busy = costmap.costs != FREE_SPACE
-        self._concern = (
-            distance_transform_edt(~busy) * costmap.resolution if busy.any() else np.full(busy.shape, np.inf)
-        )
+        outline = densify(np.vstack([vertices, vertices[:1]]), costmap.resolution)[:-1] / costmap.resolution
+        self._outline = (outline[:, 0] + 1j * outline[:, 1]).astype(np.complex64)
+        # No closer to a costly cell than to the lethal cell that inflates it, less the inflation reach.
+        self._concern = np.maximum(costmap.clearance - costmap.reach, 0.0)
+        if costmap.unknown.any():
+            self._concern = np.minimum(self._concern, distance_transform_edt(~costmap.unknown) * costmap.resolution)
         if self._known is None or self._known[0] is not frame.known_map:
             known = frame.known_map
             self._known = (known, ObstacleSet(known.obstacles, known.extra_points, POINT_RADIUS))
@@ -121,26 +122,39 @@ class ObstacleFootprintCritic(Critic):
         return Verdict(_aggregate(pose_cost, valid, self.sum_scores), rejected)
 
     def lower_bound(self, rollouts: Rollouts) -> FloatArray:
-        """The outline cost at the first, middle and last pose: a floor under the max (or sum) over all."""
+        """The outline cost at the first pose (every rollout's) and the last: a floor under the max (or sum)."""
         radius = self._footprint.circumscribed_radius
         on_grid = self._frame.costmap.contains(rollouts.extent + np.array([-radius, -radius, radius, radius]))
         rows = np.flatnonzero(on_grid)
-        picks = np.stack([np.zeros_like(rows), rollouts.counts[rows] // 2, rollouts.counts[rows] - 1], axis=1)
-        costs = self._outline_costs(rollouts.poses[rows[:, None], picks].reshape(-1, 3))
         bound = np.zeros(len(rollouts))
-        bound[rows] = np.where(costs == NO_INFORMATION, 0, costs).max(axis=-1).reshape(-1, 3).max(axis=1)
+        if len(rows):
+            last = self._highest_costs(rollouts.poses[rows, rollouts.counts[rows] - 1])
+            bound[rows] = np.maximum(last, self._highest_costs(rollouts.poses[rows[0], :1])[0])
         return bound
+
+    def _highest_costs(self, poses: FloatArray) -> FloatArray:
+        """(P,) highest known cost under the outline at (P, 3) poses whose footprint lies on the grid."""
+        costmap = self._frame.costmap
+        margin = self._footprint.circumscribed_radius + math.sqrt(2) * costmap.resolution
+        near = costmap.lookup(self._concern, poses[:, :2])[0] <= margin
+        highest = np.zeros(len(poses))
+        if near.any():
+            costs = self._outline_costs(poses[near])
+            highest[near] = np.where(costs == NO_INFORMATION, 0, costs).max(axis=-1)
+        return highest
 
     def _outline_costs(self, poses: FloatArray) -> np.ndarray:
         """(P, M) costs of the cells under the outline at (P, 3) poses whose footprint lies on the grid."""
         costmap = self._frame.costmap
-        c, s = np.cos(poses[:, 2:]), np.sin(poses[:, 2:])
-        col = (poses[:, :1] - costmap.origin[0]) / costmap.resolution
-        row = (poses[:, 1:2] - costmap.origin[1]) / costmap.resolution
-        u, v = self._outline[:, 0], self._outline[:, 1]
-        cols = (col + c * u - s * v).astype(np.intp)
-        rows = (row + s * u + c * v).astype(np.intp)
-        return costmap.costs.ravel()[rows * costmap.shape[1] + cols]
+        # outline points in cells as complex numbers (column + 1j * row): one rotation, one shift; single
+        # precision is exact to 1e-5 cells over a costmap's width and halves the memory traffic
+        centre = ((poses[:, 0] - costmap.origin[0]) + 1j * (poses[:, 1] - costmap.origin[1])) / costmap.resolution
+        rotation = np.exp(1j * poses[:, 2]).astype(np.complex64)
+        cells = centre.astype(np.complex64)[:, None] + rotation[:, None] * self._outline
+        index = cells.imag.astype(np.intp)
+        index *= costmap.shape[1]
+        index += cells.real.astype(np.intp)
+        return costmap.costs.ravel().take(index)
 
     def confirm(self, rollouts: Rollouts, index: int) -> str | None:
         costmap = self._frame.costmap
@@ -153,5 +167,8 @@ class ObstacleFootprintCritic(Critic):
         ordered = poses[close[np.argsort(clearance[close], kind="stable")]]
         low, high = ordered[:, :2].min(axis=0) - reach, ordered[:, :2].max(axis=0) + reach
         nearby = self._scan[((self._scan >= low) & (self._scan <= high)).all(axis=1)]
-        sensed = ObstacleSet(points=nearby, point_radius=POINT_RADIUS)
+        # only points within the footprint's reach of some pose can touch it there
+        gaps = np.linalg.norm(nearby[:, None, :] - ordered[None, :, :2], axis=2)
+        touchable = nearby[(gaps <= self._footprint.circumscribed_radius + POINT_RADIUS).any(axis=1)]
+        sensed = ObstacleSet(points=touchable, point_radius=POINT_RADIUS)
         return HITS_OBSTACLE if self._checker.first_contact(ordered, (self._known[1], sensed)) >= 0 else None
