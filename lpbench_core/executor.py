@@ -26,6 +26,11 @@ from .worker import TrialJob
 
 DEFAULT_TRIAL_LIMIT_S = 900.0
 
+ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+"""Thread-pool settings of the numeric libraries that a trial process gets as 1 unless the user set them:
+a campaign runs one trial per core already, and library threads competing for those cores spin and slow
+every trial down (the quick campaign's speed-up from 1 to 2 workers went from 1.7-1.9x to 1.9-2.0x)."""
+
 
 @dataclass(frozen=True)
 class Lost:
@@ -41,8 +46,9 @@ def run_isolated(job: TrialJob, limit_s: float, on_start: Callable[[subprocess.P
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="lpbench-trial-") as tmp:
         out = Path(tmp) / "result.pickle"
+        env = {**{name: "1" for name in ONE_THREAD}, **os.environ}
         proc = subprocess.Popen([sys.executable, "-m", "lpbench_core.worker", str(out)], stdin=subprocess.PIPE,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
         if on_start:
             on_start(proc)
         try:

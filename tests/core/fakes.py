@@ -7,6 +7,7 @@ real engines in their own test folders.
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 
@@ -117,7 +118,8 @@ class GoToGoal:
         return Twist(self.speed if abs(err) < 0.5 else 0.0, max(-1.5, min(1.5, 2.0 * err)))
 
     def diagnostics(self):
-        return {"calls": float(self.calls)}
+        return {"calls": float(self.calls), "blas_threads": float(os.environ.get("OPENBLAS_NUM_THREADS", "nan")),
+                "omp_threads": float(os.environ.get("OMP_NUM_THREADS", "nan"))}
 
 
 class TravelledX:

@@ -85,6 +85,21 @@ def test_a_hanging_planner_costs_one_trial(tmp_path, registry):
     assert set(trials[trials.planner == "ok"].outcome) == {"succeeded"}
 
 
+def test_trial_processes_run_numeric_libraries_on_one_thread_unless_told(tmp_path, registry, monkeypatch):
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")  # the user's own setting stays
+    campaign = parse_campaign(spec(trials=1), registry)
+    executor = LocalExecutor(1)
+    with ResultsStore(tmp_path) as store:
+        try:
+            run_campaign(campaign, registry, store, executor, plugin_modules=(FAKES,))
+        finally:
+            executor.close()
+    with results.open(tmp_path) as stored:
+        cycles = [stored.trace(int(i)).cycles for i in stored.trials.index]
+    assert all(set(c["planner.blas_threads"]) == {1.0} and set(c["planner.omp_threads"]) == {3.0} for c in cycles)
+
+
 def stored_keys(db: Path) -> list[str]:
     """Keys stored so far; none while the run is still creating the file's tables."""
     try:
