@@ -132,12 +132,10 @@ class Path:
         if len(self) < 2:
             return self
         starts, edges = self.xy[:-1], np.diff(self.xy, axis=0)
-        point = np.array([[x, y]])
-        k = int(np.argmin(segment_distances(np.repeat(point, len(starts), axis=0), starts, edges)))
-        squared = float(edges[k] @ edges[k])
-        along = min(max(float((point[0] - starts[k]) @ edges[k]) / squared, 0.0), 1.0) if squared > 0.0 else 0.0
-        nearest = np.append(starts[k] + along * edges[k], self.poses[k, 2])
-        return Path(np.vstack([nearest, self.poses[k + 1:]]))
+        point = np.repeat(np.array([[x, y]]), len(starts), axis=0)
+        feet = starts + segment_fractions(point, starts, edges)[:, None] * edges
+        k = int(np.argmin(np.linalg.norm(point - feet, axis=1)))
+        return Path(np.vstack([np.append(feet[k], self.poses[k, 2]), self.poses[k + 1:]]))
 
 
 @dataclass(frozen=True)
@@ -207,9 +205,15 @@ def distances_to_polyline(points: FloatArray, polyline: FloatArray) -> FloatArra
     return np.minimum.reduceat(distances, np.cumsum(counts) - counts)
 
 
+def segment_fractions(points: FloatArray, starts: FloatArray, edges: FloatArray) -> FloatArray:
+    """Where along its segment ``starts + [0, 1] * edges`` each point's nearest point lies (row by row,
+    (K, 2) each): the fraction in [0, 1], 0 for a segment of no length."""
+    squared = np.einsum("ij,ij->i", edges, edges)
+    along = np.divide(np.einsum("ij,ij->i", points - starts, edges), squared, out=np.zeros(len(points)),
+                      where=squared > 0.0)
+    return np.clip(along, 0.0, 1.0)
+
+
 def segment_distances(points: FloatArray, starts: FloatArray, edges: FloatArray) -> FloatArray:
     """Distance (m) of each point to its segment ``starts + [0, 1] * edges`` (row by row, (K, 2) each)."""
-    relative = points - starts
-    squared = np.einsum("ij,ij->i", edges, edges)
-    along = np.divide(np.einsum("ij,ij->i", relative, edges), squared, out=np.zeros(len(points)), where=squared > 0.0)
-    return np.linalg.norm(relative - np.clip(along, 0.0, 1.0)[:, None] * edges, axis=1)
+    return np.linalg.norm(points - starts - segment_fractions(points, starts, edges)[:, None] * edges, axis=1)

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import fcl
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from lpbench_core.geometry import FloatArray
+from lpbench_core.geometry import FloatArray, Footprint
 from lpbench_core.maps import OCCUPIED, KnownMap
 from lpbench_core.worlds import Obstacle
 
@@ -141,6 +142,14 @@ class CollisionWorld:
             [m.origin[0] + (cells[:, 1] + 0.5) * m.resolution, m.origin[1] + (cells[:, 0] + 0.5) * m.resolution]
         )
 
+    @cached_property
+    def cell_clearance(self) -> FloatArray:
+        """Distance (m) from each cell centre to the nearest occupied one, on the grid padded by a ring of
+        occupied cells for the map's edge (so index (i + 1, j + 1) is the map's cell (i, j))."""
+        m = self.known_map
+        occupied = np.pad(m.grid >= OCCUPIED, 1, constant_values=True)
+        return distance_transform_edt(~occupied) * m.resolution
+
     def collides(self, body: fcl.CollisionObject) -> bool:
         """Whether the posed body overlaps anything on the map."""
         data = fcl.CollisionData(fcl.CollisionRequest())
@@ -167,8 +176,8 @@ class PoseChecker:
     """Whether a body is free at poses of ``world``, deciding from the distance transform of the map grid
     where it can and with fcl where it cannot.
 
-    ``distance`` holds, per cell, the distance (m) from its centre to the nearest occupied cell centre (the
-    map's edge counts as occupied). Every obstacle point lies within a cell diagonal of an occupied centre
+    The world's ``cell_clearance`` holds, per cell, the distance (m) from its centre to the nearest occupied
+    cell centre (the map's edge counts as occupied). Every obstacle point lies within a cell diagonal of an occupied centre
     (the grid marks cells whose centres are within half a cell of an obstacle, and obstacles are at least
     a cell wide), and a pose lies within half a diagonal of its cell's centre. So a pose whose cell is
     farther than the body's outer radius plus 1.5 diagonals from occupied centres is free, and one whose
@@ -177,23 +186,18 @@ class PoseChecker:
 
     def __init__(self, world: CollisionWorld, body: Body) -> None:
         self.world, self.body = world, body
-        m = world.known_map
-        occupied = np.pad(m.grid >= OCCUPIED, 1, constant_values=True)
-        self.distance = distance_transform_edt(~occupied) * m.resolution
-        self.origin = (m.origin[0] - m.resolution, m.origin[1] - m.resolution)
-        self.resolution = m.resolution
-        diagonal = math.sqrt(2.0) * m.resolution
-        v = body.vertices
-        edges = np.roll(v, -1, axis=0) - v
-        inner = float((np.abs(edges[:, 0] * v[:, 1] - edges[:, 1] * v[:, 0]) / np.linalg.norm(edges, axis=1)).min())
-        self.free_beyond = float(np.linalg.norm(v, axis=1).max()) + 1.5 * diagonal
-        self.hit_within = inner - diagonal
+        diagonal = math.sqrt(2.0) * world.known_map.resolution
+        outline = Footprint(body.vertices)
+        self.free_beyond = outline.circumscribed_radius + 1.5 * diagonal
+        self.hit_within = outline.inscribed_radius - diagonal
 
     def _cell_distance(self, x: FloatArray, y: FloatArray) -> FloatArray:
-        rows, cols = self.distance.shape
-        i = np.clip(((y - self.origin[1]) / self.resolution).astype(np.intp), 0, rows - 1)
-        j = np.clip(((x - self.origin[0]) / self.resolution).astype(np.intp), 0, cols - 1)
-        return self.distance[i, j]
+        m, distance = self.world.known_map, self.world.cell_clearance
+        rows, cols = distance.shape
+        x0, y0 = m.origin[0] - m.resolution, m.origin[1] - m.resolution  # the padded grid's corner
+        i = np.clip(((y - y0) / m.resolution).astype(np.intp), 0, rows - 1)
+        j = np.clip(((x - x0) / m.resolution).astype(np.intp), 0, cols - 1)
+        return distance[i, j]
 
     def __call__(self, x: float, y: float, yaw: float) -> bool:
         """Whether the body is free at one pose."""

@@ -224,7 +224,7 @@ class OmplPlanner:
         si.setStateValidityCheckingResolution(s.collision_check_resolution / space.getMaximumExtent())
         motions = None
         if self.diff_drive:
-            radius = float(np.linalg.norm(grown.vertices, axis=1).max())
+            radius = Footprint(grown.vertices).circumscribed_radius
             motions = TurnDriveTurn(si, check.all_free, s.collision_check_resolution, radius, reversing)
             si.setMotionValidator(motions)
         setup.setStartAndGoalStates(self._state(space, start), self._state(space, goal))

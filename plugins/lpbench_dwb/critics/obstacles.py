@@ -64,7 +64,12 @@ class ObstacleFootprintCritic(Critic):
         self._footprint = footprint
         self._checker = FootprintChecker(footprint)
         self._frame: Frame | None = None
-        self._outline = np.empty(0, dtype=np.complex64)  # outline points in cells (base_link / resolution), x + 1j * y
+        resolution = float(params["local_costmap.resolution"])
+        vertices = footprint.vertices
+        outline = densify(np.vstack([vertices, vertices[:1]]), resolution)[:-1] / resolution
+        self._outline = (outline[:, 0] + 1j * outline[:, 1]).astype(np.complex64)  # in cells, x + 1j * y
+        # farther (m) than this from the centre, nothing lies in a cell under the outline
+        self._reach = footprint.circumscribed_radius + math.sqrt(2) * resolution
         self._concern: FloatArray = np.empty((0, 0))
         self._known: tuple[KnownMap, ObstacleSet] | None = None
         self._scan: FloatArray = np.empty((0, 2))
@@ -72,9 +77,6 @@ class ObstacleFootprintCritic(Critic):
     def prepare(self, frame: Frame) -> None:
         costmap = frame.costmap
         self._frame = frame
-        vertices = self._footprint.vertices
-        outline = densify(np.vstack([vertices, vertices[:1]]), costmap.resolution)[:-1] / costmap.resolution
-        self._outline = (outline[:, 0] + 1j * outline[:, 1]).astype(np.complex64)
         # No closer to a costly cell than to the lethal cell that inflates it, less the inflation reach.
         self._concern = np.maximum(costmap.clearance - costmap.reach, 0.0)
         if costmap.unknown.any():
@@ -101,8 +103,7 @@ class ObstacleFootprintCritic(Critic):
             )
             footprint_on[unsure] = costmap.cells(corners)[2].all(axis=-1)
         concern = costmap.lookup(self._concern, poses[..., :2])[0]
-        margin = radius + math.sqrt(2) * costmap.resolution
-        near = valid & centre_on & footprint_on & (concern <= margin)
+        near = valid & centre_on & footprint_on & (concern <= self._reach)
         pose_cost = np.zeros(valid.shape)
         lethal = np.zeros(valid.shape, dtype=bool)
         unknown = np.zeros(valid.shape, dtype=bool)
@@ -134,9 +135,7 @@ class ObstacleFootprintCritic(Critic):
 
     def _highest_costs(self, poses: FloatArray) -> FloatArray:
         """(P,) highest known cost under the outline at (P, 3) poses whose footprint lies on the grid."""
-        costmap = self._frame.costmap
-        margin = self._footprint.circumscribed_radius + math.sqrt(2) * costmap.resolution
-        near = costmap.lookup(self._concern, poses[:, :2])[0] <= margin
+        near = self._frame.costmap.lookup(self._concern, poses[:, :2])[0] <= self._reach
         highest = np.zeros(len(poses))
         if near.any():
             costs = self._outline_costs(poses[near])
@@ -160,7 +159,7 @@ class ObstacleFootprintCritic(Critic):
         costmap = self._frame.costmap
         poses = rollouts.poses[index, : rollouts.counts[index]]
         clearance = costmap.lookup(costmap.clearance, poses[:, :2])[0]
-        reach = self._footprint.circumscribed_radius + math.sqrt(2) * costmap.resolution
+        reach = self._reach
         close = np.flatnonzero(clearance <= reach)
         if not len(close):
             return None
