@@ -68,22 +68,62 @@ class TurnDriveTurn(ob.MotionValidator):
         start = np.array([s1.getX(), s1.getY(), s1.getYaw()])
         return self.reverse(start, np.array([s2.getX(), s2.getY(), s2.getYaw()])) is not None
 
-    def reverse(self, start: FloatArray, end: FloatArray) -> bool | None:
-        """How the motion between two (x, y, yaw) poses is free: ``False`` forwards, ``True`` backwards,
-        ``None`` not at all."""
-        return next((r for r in self.directions if self.free(turn_drive_turn(start, end, self.step,
-                                                                                 self.angle_step, r))), None)
+    def reverse(self, start: FloatArray, end: FloatArray, free: PosesCheck | None = None) -> bool | None:
+        """How the motion between two (x, y, yaw) poses is free (by ``free``, else the validator's check):
+        ``False`` forwards, ``True`` backwards, ``None`` not at all."""
+        free = free or self.free
+        return next((r for r in self.directions if free(turn_drive_turn(start, end, self.step, self.angle_step, r))),
+                    None)
 
-    def shortcut(self, states: FloatArray) -> FloatArray:
-        """The states (N, 3) with every state skipped that a free motion can go past: from each kept state
-        on, the farthest later state it reaches directly. OMPL's own simplifier is not used here: its
-        smoothing moves states without asking this validator."""
+    def shortcut(self, states: FloatArray, free: PosesCheck | None = None) -> FloatArray:
+        """The states (N, 3) with every state skipped that a free motion (by ``free``, else the validator's
+        check) can go past: from each kept state on, the farthest later state it reaches directly. OMPL's
+        own simplifier is not used here: its smoothing moves states without asking this validator."""
         kept = [0]
         while kept[-1] < len(states) - 1:
             here = kept[-1]
             kept.append(next(j for j in range(len(states) - 1, here, -1)
-                             if j == here + 1 or self.reverse(states[here], states[j]) is not None))
+                             if j == here + 1 or self.reverse(states[here], states[j], free) is not None))
         return np.asarray(states, dtype=float)[kept]
+
+    def cut_corners(self, states: FloatArray, wide_free: PosesCheck, rng: np.random.Generator,
+                    attempts: int) -> FloatArray:
+        """The states (N, 3) shortened by cuts between points inside forward segments, as OMPL's
+        ``shortcutPath`` makes them: ``attempts`` times, two points at most a third of the path's length
+        apart are drawn, and the path between them is replaced by the straight motion from one to the
+        other where ``wide_free`` holds for it; then the vertices such motions can skip are dropped.
+        ``wide_free`` checks a body grown more than the planning one, so a cut does not bring the path
+        closer to obstacles than that body's margin. Vertex shortcuts cannot undo a detour whose vertices
+        lie off the way; these cuts can."""
+        states = np.array(states, dtype=float)
+        for _ in range(attempts):
+            segment = np.diff(states[:, :2], axis=0)
+            lengths = np.hypot(segment[:, 0], segment[:, 1])
+            travelled = np.concatenate([[0.0], np.cumsum(lengths)])
+            reach = travelled[-1] / 3.0
+            a = rng.uniform(0.0, travelled[-1])
+            b = rng.uniform(max(a - reach, 0.0), min(a + reach, travelled[-1]))
+            a, b = min(a, b), max(a, b)
+            i, j = np.searchsorted(travelled, [a, b], side="right") - 1
+            i, j = min(i, len(lengths) - 1), min(j, len(lengths) - 1)
+            if j - i < 1 or lengths[i] < 1e-9 or lengths[j] < 1e-9:
+                continue
+            ends = [self._point_on(states, lengths, travelled, k, at) for k, at in ((i, a), (j, b))]
+            if any(end is None for end in ends) or not wide_free(
+                    turn_drive_turn(ends[0], ends[1], self.step, self.angle_step)):
+                continue
+            states = np.vstack([states[:i + 1], ends[0], ends[1], states[j + 1:]])
+        return self.shortcut(states, wide_free)
+
+    def _point_on(self, states: FloatArray, lengths: FloatArray, travelled: FloatArray, k: int,
+                  at: float) -> FloatArray | None:
+        """The pose ``at`` m along the path, on forward segment ``k``, facing along it; ``None`` on a
+        segment driven backwards."""
+        if len(self.directions) > 1 and self.reverse(states[k], states[k + 1]):
+            return None
+        f = (at - travelled[k]) / lengths[k]
+        x, y = states[k, :2] + f * (states[k + 1, :2] - states[k, :2])
+        return np.array([x, y, drive_heading(states[k], states[k + 1])])
 
     def align_headings(self, states: FloatArray) -> FloatArray:
         """The states (N, 3) with each inner heading set to the one the robot arrives with, so it turns

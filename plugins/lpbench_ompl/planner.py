@@ -58,6 +58,10 @@ ENDPOINT_MARGIN_FRACTION = 0.9
 this fraction of the endpoint's clearance, so the robot can still leave or reach it."""
 
 
+CORNER_CUTS = 200
+"""Corner cuts a diff-drive path's simplification tries (OMPL's shortcutPath tries one per state)."""
+
+
 @dataclass(frozen=True)
 class Settings:
     """The planner's parameters (see the component's defaults); lengths in m, times in s."""
@@ -68,6 +72,7 @@ class Settings:
     objective: str
     clearance_weight: float
     simplify: bool
+    smoothing_margin: float
     waypoint_spacing: float
     safety_margin: float
     state_space: str
@@ -92,7 +97,7 @@ class Settings:
         for name in ("time_limit", "waypoint_spacing", "turning_radius", "collision_check_resolution"):
             if not getattr(settings, name) > 0.0:
                 raise UserError(f"ompl: {name} must be positive, got {getattr(settings, name)}")
-        for name in ("refine_iterations", "safety_margin", "clearance_weight"):
+        for name in ("refine_iterations", "safety_margin", "smoothing_margin", "clearance_weight"):
             if not getattr(settings, name) >= 0:
                 raise UserError(f"ompl: {name} must not be negative, got {getattr(settings, name)}")
         return settings
@@ -185,20 +190,21 @@ class OmplPlanner:
         margin = min(s.safety_margin, ENDPOINT_MARGIN_FRACTION * clearance)
         self._diagnostics["safety_margin"] = margin
         grown = Body(inflate(self.footprint.vertices, margin))
+        wide = Body(inflate(self.footprint.vertices, max(margin, s.smoothing_margin)))
 
         space = self._space(known_map.bounds)
         if not self.diff_drive:
-            return self._search(space, world, footprint, grown, start, goal, seed, reversing=False)
+            return self._search(space, world, footprint, grown, wide, start, goal, seed, reversing=False)
         if not self._can_turn(world, grown, start):
             raise self._fail("invalid start", f"start {_describe(start)} has no room to turn on the spot "
                                               f"(a diff drive leaves it turning): back up first")
         try:
-            return self._search(space, world, footprint, grown, start, goal, seed, reversing=False)
+            return self._search(space, world, footprint, grown, wide, start, goal, seed, reversing=False)
         except PlanningFailed:
             if not s.allow_reversing:
                 raise
         # No forward path leaves the start: one that backs out of it may.
-        path = self._search(space, world, footprint, grown, start, goal, seed, reversing=True)
+        path = self._search(space, world, footprint, grown, wide, start, goal, seed, reversing=True)
         self._diagnostics["status"] = f"{self._diagnostics['status']} (reversing)"
         return path
 
@@ -209,8 +215,8 @@ class OmplPlanner:
             not any(world.collides(body.at(pose.x, pose.y, pose.yaw + sign * a)) for a in steps) for sign in (1, -1)
         )
 
-    def _search(self, space: ob.SE2StateSpace, world: CollisionWorld, footprint: Body, grown: Body, start: Pose2D,
-                goal: Pose2D, seed: int, reversing: bool) -> Path:
+    def _search(self, space: ob.SE2StateSpace, world: CollisionWorld, footprint: Body, grown: Body, wide: Body,
+                start: Pose2D, goal: Pose2D, seed: int, reversing: bool) -> Path:
         s = self.settings
         # Seed first: OMPL hands each random generator a seed when the generator is created. Re-seeding
         # logs an error about it although it takes effect, hence the silence around it.
@@ -252,6 +258,8 @@ class OmplPlanner:
             states = poses_of(setup.getSolutionPath())
             if s.simplify:
                 states = motions.shortcut(states)
+                cuts = np.random.default_rng(seed)
+                states = motions.cut_corners(states, PoseChecker(world, wide).all_free, cuts, CORNER_CUTS)
             return motions.path(motions.align_headings(states), s.waypoint_spacing)
         if s.simplify:
             setup.simplifySolution()

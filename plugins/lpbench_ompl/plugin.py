@@ -15,7 +15,8 @@ DEFAULTS: Mapping[str, Any] = {
     "refine_iterations": 2000,  # iterations an optimising planner improves its first solution (0: until time_limit)
     "objective": "path_length",  # or "path_length_clearance"
     "clearance_weight": 0.25,  # m; with path_length_clearance a metre at clearance c costs 1 + w / c
-    "simplify": True,  # shortcut and smooth the solution with OMPL's path simplifier
+    "simplify": True,  # shorten the solution: skip vertices, then cut corners (diff drive); OMPL's simplifier (holonomic)
+    "smoothing_margin": 0.5,  # m the footprint is grown by where simplification cuts a corner inside segments
     "waypoint_spacing": 0.05,  # m between output waypoints
     "safety_margin": 0.25,  # m the footprint is grown by: keeps routes a braking distance off obstacles
     "state_space": "se2",  # or "reeds_shepp", "dubins"
