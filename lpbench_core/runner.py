@@ -210,6 +210,9 @@ class TrialLoop:
             if t - self.t_goal_received >= s.timeout:
                 raise TrialEnded(Outcome.TIMEOUT, f"goal not reached within {s.timeout:g} s")
             obs = self.sim.observe()
+            if (obs.pose.distance_to(self.goal) <= s.xy_goal_tolerance
+                    and abs(wrap_angle(obs.pose.yaw - self.goal.yaw)) <= s.yaw_goal_tolerance):
+                return TrialOutcome(Outcome.SUCCEEDED, f"goal reached at t={t:.2f} s")
             if s.replan == "rate" and due(t, self.last_plan_t, s.replan_rate):
                 self.replan(obs, "periodic")
             elif s.replan == "on_blocked" and due(t, self.last_check_t, s.path_check_rate):
@@ -218,9 +221,6 @@ class TrialLoop:
             self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics())
             self.pending.append((t + self.delay(compute_s), cmd))
             gt = self.step_cycle()
-            if (gt.pose.distance_to(self.goal) <= s.xy_goal_tolerance
-                    and abs(wrap_angle(gt.pose.yaw - self.goal.yaw)) <= s.yaw_goal_tolerance):
-                return TrialOutcome(Outcome.SUCCEEDED, f"goal reached at t={gt.t:.2f} s")
             if gt.pose.distance_to(ref_pose) >= s.stuck_distance:
                 ref_pose, ref_t = gt.pose, gt.t
             elif gt.t - ref_t >= s.stuck_window:

@@ -20,6 +20,8 @@ class RunSettings:
     - ``control_rate``: local-planner calls per second; ``record_rate``: ground-truth samples per second
       (a whole multiple of the control rate).
     - ``xy_goal_tolerance`` (m), ``yaw_goal_tolerance`` (rad): the goal checker shared by every planner.
+      It judges the localised pose at each control cycle, as nav2's goal checker does: the trial ends
+      where the robot believes it has arrived, and ``final_position_accuracy`` measures the truth.
     - ``timeout``: sim time allowed from goal received; ``stuck_window``/``stuck_distance``: a base that
       moves less than ``stuck_distance`` (m) for ``stuck_window`` seconds is stuck.
     - ``progress_window``/``progress_distance``: a base that moves less than ``progress_distance`` (m) in

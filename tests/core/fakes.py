@@ -32,10 +32,12 @@ from lpbench_core.worlds import parse_world
 
 
 class KinematicSim:
-    """A unicycle that does exactly what it is told; contact when its centre enters an obstacle."""
+    """A unicycle that does exactly what it is told; contact when its centre enters an obstacle. Its
+    localisation is ``localisation_offset`` (m) ahead of the truth in x, plus a little noise."""
 
     def __init__(self, params: dict) -> None:
         self.dt = 1.0 / params["physics_rate"]
+        self.offset = params["localisation_offset"]
         self.time = 0.0
 
     def load(self, world, robot, start, seed):
@@ -47,7 +49,7 @@ class KinematicSim:
         return KnownMap.from_obstacles(self.instance.mapped_obstacles, self.instance.world.bounds, 0.1)
 
     def observe(self):
-        noisy = Pose2D(self.pose.x + self.rng.normal(0, 1e-3), self.pose.y, self.pose.yaw)
+        noisy = Pose2D(self.pose.x + self.offset + self.rng.normal(0, 1e-3), self.pose.y, self.pose.yaw)
         scans = scenes.scan_of_points(scenes.outline_points(self.instance.world, self.instance.variant.name), self.pose, self.robot)
         return Observation(self.time, noisy, self.cmd, noisy, scans, np.zeros(6))
 
@@ -142,7 +144,7 @@ LINE = parse_world({
 
 @hookimpl
 def lpbench_simulators():
-    return [SimulatorComponent("kinematic", KinematicSim, "unicycle", {"physics_rate": 400.0})]
+    return [SimulatorComponent("kinematic", KinematicSim, "unicycle", {"physics_rate": 400.0, "localisation_offset": 0.0})]
 
 
 @hookimpl

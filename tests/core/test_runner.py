@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from lpbench_core.errors import UserError
@@ -39,6 +41,14 @@ def test_reaching_the_goal_succeeds_and_records_everything(registry):
     assert len(trace.plans) == 1 and trace.plans[0].reason == "initial"
     assert result.metrics["travelled_x"] == pytest.approx(6.0, abs=0.25)
     assert trace.sim_time_s == pytest.approx(6.0, abs=0.3)
+
+
+def test_the_goal_is_judged_on_the_localised_pose(registry):
+    lost = dataclasses.replace(scenario(), simulator=ComponentConfig("kinematic", {"localisation_offset": 0.3}))
+    trace = run_trial(lost, registry).trace
+    assert trace.outcome.outcome is Outcome.SUCCEEDED
+    # it believes itself 0.3 m further on: it stops where that belief is within 0.25 m of x = 6
+    assert trace.xy[-1][0] == pytest.approx(6.0 - 0.25 - 0.3, abs=0.06)
 
 
 def test_driving_into_an_obstacle_is_a_collision(registry):
