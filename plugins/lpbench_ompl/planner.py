@@ -5,12 +5,12 @@ footprint, grown by the safety margin, overlaps nothing on the map (:mod:`lpbenc
 SE(2) a motion between two states is by default checked as a differential drive makes it
 (:mod:`lpbench_ompl.motion`: turn on the spot, drive straight, turn), and the path's headings are the
 directions of travel; ``motion_model: holonomic`` keeps OMPL's own SE(2) interpolation, where the
-footprint may slide sideways. The solution is optionally simplified (diff drive: by shortcuts checked
-as diff-drive motions; holonomic: by OMPL's simplifier), then resampled every ``waypoint_spacing``
-metres; its first pose is the start and its last the goal. A diff drive drives forwards; only when no
-forward path is found is one searched that may drive straight stretches backwards
-(``allow_reversing``), so a path reverses only where it must. A start with no room to turn on the spot
-fails at once, so that the runner can back the robot up first.
+footprint may slide sideways. The solution is optionally simplified (diff drive: by vertex shortcuts
+checked as diff-drive motions, then corner cuts that keep ``smoothing_margin`` off obstacles; holonomic:
+by OMPL's simplifier), then resampled every ``waypoint_spacing`` metres; its first pose is the start and
+its last the goal. A diff drive drives forwards; only when no forward path is found is one searched that
+may drive straight stretches backwards (``allow_reversing``), so a path reverses only where it must. A
+start with no room to turn on the spot fails at once, so that the runner can back the robot up first.
 
 Reproducibility: each plan seeds OMPL's random generators before creating any planner object, so one
 seed gives one path in any process. Planners that stop at their first solution (RRTConnect, RRT, the
