@@ -50,11 +50,11 @@ def test_summary_table_has_the_table_i_layout(page, campaign):
 
 
 def test_better_values_and_significant_differences_are_marked(page):
-    # In the open scenario the fast planner takes 5.75 s, the slow one 11.55 s, in all six seed-matched
-    # trials: the paired test gives p = 2 / 2^6 < 0.05. Nothing succeeds behind the wall, so nothing is
-    # marked there.
+    # In the open scenario the fast planner takes 5.75-5.80 s, the slow one 11.50-11.55 s (the goal is judged
+    # each 0.05 s control period on a noisy localisation), in all six seed-matched trials: the paired test
+    # gives p = 2 / 2^6 < 0.05. Nothing succeeds behind the wall, so nothing is marked there.
     best, significant = page.probe["best"], page.probe["significant"]
-    assert any(cell.startswith("5.75") for cell in best)
+    assert any(cell.startswith("5.7") for cell in best)
     assert len(significant) >= 1 and all(cell in best for cell in significant)
 
 
