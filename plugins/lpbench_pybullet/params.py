@@ -20,10 +20,10 @@ class SimulatorParams:
     physics_rate: float = 240.0
     """Physics steps per second (Hz); the time step is its inverse."""
     solver_iterations: int = 20
+    """Constraint solver iterations per physics step (pybullet ``numSolverIterations``)."""
     scan_threads: int = 1
     """Threads pybullet casts one scan's rays with; 0 for all cores. One by default: a campaign already
     runs a trial on every core."""
-    """Constraint solver iterations per physics step (pybullet ``numSolverIterations``)."""
     map_resolution: float = 0.05
     """Cell size (m) of the known map."""
     noise: bool = True

@@ -55,14 +55,12 @@ def prism(obstacle: Obstacle) -> tuple[FloatArray, FloatArray]:
 
 
 class Scene:
-    """The floor and obstacles of one world instance, built in pybullet client ``client``."""
+    """The obstacles of one world instance, built in pybullet client ``client``, standing on a floor
+    unless ``floor`` is false (the lasers' world has no use for one)."""
 
-    def __init__(self, client: int, obstacles: tuple[Obstacle, ...]) -> None:
+    def __init__(self, client: int, obstacles: tuple[Obstacle, ...], floor: bool = True) -> None:
         self.client = client
-        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client)
-        self.floor = pb.createMultiBody(0.0, plane, physicsClientId=client)
-        pb.changeDynamics(self.floor, -1, lateralFriction=FLOOR_FRICTION, physicsClientId=client)
-        pb.setCollisionFilterGroupMask(self.floor, -1, FLOOR_GROUP, ROBOT_GROUP, physicsClientId=client)
+        self.floor = self._add_floor() if floor else None
         bodies = [self._add(o) for o in obstacles]
         self.names = {body: o.id for body, o in zip(bodies, obstacles)}
         self.moving = [(body, o) for body, o in zip(bodies, obstacles) if o.moves]
@@ -73,6 +71,13 @@ class Scene:
         self._centres = np.array([(o.x, o.y) for o in cylinders]).reshape(-1, 2)
         self._radii = np.array([o.radius for o in cylinders])
         self._cylinder_moving = [(k, o) for k, o in enumerate(cylinders) if o.moves]
+
+    def _add_floor(self) -> int:
+        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=self.client)
+        floor = pb.createMultiBody(0.0, plane, physicsClientId=self.client)
+        pb.changeDynamics(floor, -1, lateralFriction=FLOOR_FRICTION, physicsClientId=self.client)
+        pb.setCollisionFilterGroupMask(floor, -1, FLOOR_GROUP, ROBOT_GROUP, physicsClientId=self.client)
+        return floor
 
     def _add(self, obstacle: Obstacle) -> int:
         if obstacle.moves:

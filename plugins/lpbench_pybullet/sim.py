@@ -1,6 +1,8 @@
 """The pybullet simulator: lpbench's :class:`~lpbench_core.interfaces.Simulator` for the bundled robot.
 
-Each instance owns a pybullet DIRECT client, so several can run in one process. Physics runs at a fixed
+Each instance owns two pybullet DIRECT clients, so several can run in one process: the physics world, and
+a copy of the obstacles alone that the lasers cast their rays in (Bullet's ray walk then skips the
+robot's links and the floor, which rays never hit anyway). Physics runs at a fixed
 ``physics_rate``; per physics step the moving obstacles advance, the diff-drive controller rate-limits the
 command into wheel speed targets, the arm servos track their targets and wheel odometry integrates.
 
@@ -45,6 +47,7 @@ class PybulletSimulator:
         self.params = params
         self.dt = 1.0 / params.physics_rate
         self.client: int | None = None
+        self.ray_client: int | None = None
         self._steps = 0
         self._cmd = Twist()
 
@@ -60,6 +63,8 @@ class PybulletSimulator:
         self.world = world
         self.robot = robot
         self.scene = Scene(self.client, world.obstacles)
+        self.ray_client = pb.connect(pb.DIRECT)
+        self.ray_scene = Scene(self.ray_client, world.obstacles, floor=False)
         payload = robot.payload_mass if p.payload_mass is None else p.payload_mass
         self.body = RobotBody(self.client, robot, payload, p.arm_position_gain, p.arm_velocity_gain)
         self.controller = DiffDriveController(robot.limits, robot.wheel_radius, robot.wheel_separation)
@@ -89,7 +94,7 @@ class PybulletSimulator:
             scan_scale * (laser.noise_std if p.scan_noise_std is None else p.scan_noise_std)
             for laser in self.robot.lasers
         )
-        self.lasers = LaserArray(self.client, self.robot.lasers, scan_std, noise.scan, p.scan_threads)
+        self.lasers = LaserArray(self.ray_client, self.robot.lasers, scan_std, noise.scan, p.scan_threads)
         dx, dy, dyaw = (
             scale * np.array([p.start_noise_xy, p.start_noise_xy, p.start_noise_yaw]) * noise.start.standard_normal(3)
         )
@@ -102,9 +107,10 @@ class PybulletSimulator:
             pb.stepSimulation(physicsClientId=self.client)
 
     def close(self) -> None:
-        if self.client is not None:
-            pb.disconnect(physicsClientId=self.client)
-            self.client = None
+        for client in (self.client, self.ray_client):
+            if client is not None:
+                pb.disconnect(physicsClientId=client)
+        self.client = self.ray_client = None
 
     # -- simulator interface ---------------------------------------------------------------------------
 
@@ -121,6 +127,7 @@ class PybulletSimulator:
 
     def observe(self) -> Observation:
         rotation, origin = self.body.base_transform()
+        self.ray_scene.move_obstacles(self.time)
         return Observation(
             t=self.time,
             pose=self.localisation.apply(planar_pose(rotation, origin), self.time),

@@ -8,6 +8,7 @@ from dataclasses import asdict
 import numpy as np
 import pybullet as pb
 import pytest
+from lpbench_pybullet.lasers import REACH_MARGIN, LaserArray
 from lpbench_pybullet.params import SimulatorParams
 from lpbench_pybullet.plugin import lpbench_simulators
 
@@ -205,3 +206,24 @@ def test_render_draws_the_world_from_above(simulate):
 def test_impossible_parameters_are_user_errors(bad):
     with pytest.raises(UserError, match=next(iter(bad))):
         SimulatorParams(**bad)
+
+
+def base_at(x: float, y: float, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """The rotation and origin of ``base_link`` at a floor pose (m, rad)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), np.array([x, y, 0.0])
+
+
+def test_a_scan_cast_from_the_last_reach_equals_full_length_rays(simulate, robot):
+    sim = simulate(make_world({"id": "near", "center": [2.0, 0.0], "size": [0.2, 2.0, 1.0]},
+                              {"id": "far", "center": [12.0, 0.0], "size": [0.2, 8.0, 1.0]},
+                              {"id": "pillar", "shape": "cylinder", "radius": 0.3, "center": [6.0, 3.0]}), **QUIET)
+    lasers = LaserArray(sim.ray_client, robot.lasers, (0.0, 0.0), np.random.default_rng(0))
+    lasers.scan(*base_at(0.0, 0.0, 0.0))
+    reached = np.concatenate([s.ranges for s in lasers.scan(*base_at(0.0, 0.0, 0.0))])
+    moved = base_at(4.0, -1.0, 0.8)  # past the near wall: most rays now reach farther than before
+    ranges = np.concatenate([s.ranges for s in lasers.scan(*moved)])
+    fresh = LaserArray(sim.ray_client, robot.lasers, (0.0, 0.0), np.random.default_rng(0))
+    expected = np.concatenate([s.ranges for s in fresh.scan(*moved)])
+    np.testing.assert_allclose(ranges, expected, rtol=0.0, atol=1e-9)
+    assert (np.nan_to_num(ranges, posinf=99.0) > np.nan_to_num(reached, posinf=99.0) + REACH_MARGIN).sum() > 100
