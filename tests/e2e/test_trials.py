@@ -7,8 +7,13 @@ import subprocess
 import sys
 
 import pytest
+from lpbench_pybullet.params import SimulatorParams
+
+from lpbench_core.scenario import RunSettings
 
 WORLDS = ("playground", "office", "warehouse")
+ARRIVED = RunSettings().xy_goal_tolerance + 5 * SimulatorParams().localisation_noise_xy
+"""How far (m) from the goal the robot may truly end: the goal is judged on its localised pose."""
 
 
 def trial(*args: str) -> dict:
@@ -25,7 +30,7 @@ def test_both_planners_reach_the_goal_of_every_static_world(world, planner):
     result = trial("--world", world, "--variant", "static", "--planner", planner)
     assert result["outcome"] == "succeeded", result["message"]
     metrics = result["metrics"]
-    assert metrics["collisions"] == 0 and metrics["final_position_accuracy"] <= 0.25
+    assert metrics["collisions"] == 0 and metrics["final_position_accuracy"] <= ARRIVED
     assert result["planner_cycle_ms"]["p95"] > 0 and result["real_time_factor"] > 1
 
 
