@@ -18,7 +18,9 @@ Format (``docs/campaigns.md``)::
     metrics: [path_smoothness, ee_error]   # default: every registered metric
 
 Every trial's seed derives from (base seed, scenario label, trial index) only, so every planner meets the
-same noise and the same obstacles in the same trial.
+same noise and the same obstacles in the same trial; the seed of a scenario's initial global path from
+(base seed, scenario label) only, so every trial of the scenario sets out on the same path (unless the
+run setting ``initial_path`` is ``trial``).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from typing import Any, Mapping
 
 from .errors import UserError
 from .files import read_yaml
-from .params import merge_params, read_param_file
+from .params import read_param_file
 from .registry import Registry
 from .scenario import ComponentConfig, RunSettings, Scenario
 
@@ -47,10 +49,16 @@ def default_campaign_path() -> FsPath:
     return FsPath(str(resources.files("lpbench_campaigns") / "quick.yaml"))
 
 
-def derive_seed(base_seed: int, scenario_label: str, trial_index: int) -> int:
+def derive_seed(base_seed: int, scenario_label: str, trial_index: int | str) -> int:
     """A 31-bit seed from (base seed, scenario, trial index), stable across machines and versions."""
     digest = hashlib.sha256(f"{base_seed}/{scenario_label}/{trial_index}".encode()).digest()
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
+def derive_plan_seed(base_seed: int, scenario_label: str) -> int:
+    """The seed of a scenario's initial global path: from (base seed, scenario) only, so every trial and
+    every planner of the scenario sets out on the same path."""
+    return derive_seed(base_seed, scenario_label, "initial path")
 
 
 @dataclass(frozen=True)
@@ -121,8 +129,8 @@ def parse_campaign(spec: Mapping[str, Any], registry: Registry, source: FsPath |
     settings = RunSettings.from_mapping(spec.get("settings") or {})
     sim_plugin, sim_params, _ = _component(spec.get("simulator", "pybullet"), f"{where}: simulator", base)
     gp_plugin, gp_params, _ = _component(spec.get("global_planner", "ompl"), f"{where}: global_planner", base)
-    merge_params(registry.get("simulator", sim_plugin).defaults, sim_params, f"{where}: simulator {sim_plugin!r}")
-    merge_params(registry.get("global_planner", gp_plugin).defaults, gp_params, f"{where}: global planner {gp_plugin!r}")
+    registry.get("simulator", sim_plugin).parameters(sim_params, f"{where}: simulator {sim_plugin!r}")
+    registry.get("global_planner", gp_plugin).parameters(gp_params, f"{where}: global planner {gp_plugin!r}")
     metrics = tuple(spec["metrics"]) if spec.get("metrics") is not None else None
     for name in metrics or ():
         registry.metric(name)
@@ -136,11 +144,11 @@ def parse_campaign(spec: Mapping[str, Any], registry: Registry, source: FsPath |
     configs: list[ComponentConfig] = []
     for label, entry in planners.items():
         plugin, params, params_file = _component(entry, f"{where}: planner {label!r}", base)
-        defaults = registry.get("local_planner", plugin).defaults
+        component = registry.get("local_planner", plugin)
         if params_file is not None:
-            params = {**read_param_file(params_file, defaults), **params}
+            params = {**read_param_file(params_file, component.defaults), **params}
         for swept_label, swept in _sweep(str(label), params, grid.get(label)):
-            merge_params(defaults, swept, f"{where}: planner {swept_label!r}")
+            component.parameters(swept, f"{where}: planner {swept_label!r}")
             configs.append(ComponentConfig(plugin, swept, swept_label))
     trials: list[PlannedTrial] = []
     seen: set[str] = set()
@@ -162,7 +170,8 @@ def parse_campaign(spec: Mapping[str, Any], registry: Registry, source: FsPath |
                 scenario = Scenario(
                     world=world, variant=variant, task=entry.get("task"), local_planner=config,
                     global_planner=ComponentConfig(gp_plugin, gp_params), simulator=ComponentConfig(sim_plugin, sim_params),
-                    seed=derive_seed(base_seed, label, index), settings=settings, robot=spec.get("robot"),
+                    seed=derive_seed(base_seed, label, index), plan_seed=derive_plan_seed(base_seed, label),
+                    settings=settings, robot=spec.get("robot"),
                     payload_mass=spec.get("payload_mass"), metrics=metrics,
                 )
                 trials.append(PlannedTrial(f"{cell}#{index}", cell, label, index, scenario))

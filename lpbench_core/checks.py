@@ -16,13 +16,18 @@ import numpy as np
 from . import scenes
 from .components import KINDS, Component, Kind, MetricComponent
 from .errors import PlanningFailed
+from .faults import where_raised
 from .geometry import Path, Pose2D, Twist
 from .outcome import Outcome, TrialOutcome
 from .registry import Registry, kind_label
 from .robot import RobotModel, load_robot
+from .scenario import RunSettings
 from .trace import SAMPLE_COLUMNS, PlanRecord, Trace
 from .worlds import World
 
+
+SETTINGS = RunSettings()
+"""The run settings a planner is built with in the checks (the defaults: 20 Hz control, 0.25 m tolerance)."""
 
 BLOCK_GAP = 0.3
 """Gap (m) between the robot's front and the wall across the corridor in the blocked-corridor check."""
@@ -43,14 +48,23 @@ def _call(problems: list[str], what: str, fn: Callable[[], Any]) -> Any:
     try:
         return fn()
     except Exception as exc:
-        problems.append(f"{what} raised {type(exc).__name__}: {exc}")
+        problems.append(f"{what} raised {type(exc).__name__}: {exc} (at {where_raised(exc)})")
         return None
 
 
 def check_local_planner(component: Component, robot: RobotModel, budget_s: float = 0.5) -> list[str]:
+    """Build the planner with its defaults and :data:`SETTINGS`, then
+
+    - drive it 20 cycles of 0.05 s from rest along :func:`~lpbench_core.scenes.corridor_world`'s free
+      corridor (commands integrated exactly, no physics): every command a finite Twist within the
+      robot's velocity limits, each call within ``budget_s`` wall seconds, and its ``base_link`` origin
+      at least 0.05 m further along the corridor after 1 s;
+    - face it, at rest, with the corridor's unmapped wall :data:`BLOCK_GAP` m ahead of the footprint's
+      front edge: it must command at most half its ``max_vel_x`` or raise ``PlanningFailed``.
+    """
     problems: list[str] = []
     world = scenes.corridor_world()
-    planner = _call(problems, "the factory", lambda: component.factory(dict(component.defaults), robot))
+    planner = _call(problems, "the factory", lambda: component.build(dict(component.defaults), robot, settings=SETTINGS))
     if planner is None:
         return problems
     for method in ("set_plan", "compute", "diagnostics"):
@@ -89,7 +103,8 @@ def check_local_planner(component: Component, robot: RobotModel, budget_s: float
         if problems:
             return problems
     if pose.x <= task.start.x + 0.05:
-        problems.append(f"made no progress along a free corridor in 1 s (x moved {pose.x - task.start.x:.3f} m)")
+        problems.append("made no progress along a free corridor in 1 s from rest (its base_link origin moved "
+                        f"{pose.x - task.start.x:.3f} m along the corridor)")
     block_face = min(o.outline()[:, 0].min() for o in world.variants["unmapped"].add)
     front = float(robot.footprint.vertices[:, 0].max())
     blocked = scenes.observation(world, robot, Pose2D(block_face - BLOCK_GAP - front, 0.0), variant="unmapped")
@@ -97,7 +112,8 @@ def check_local_planner(component: Component, robot: RobotModel, budget_s: float
     try:
         cmd = planner.compute(blocked)
         if isinstance(cmd, Twist) and cmd.vx > 0.5 * limits.max_vel_x:
-            problems.append(f"drives at {cmd.vx:.2f} m/s towards a wall {BLOCK_GAP} m ahead instead of slowing or failing")
+            problems.append(f"commands {cmd.vx:.2f} m/s, starting at rest, towards a wall {BLOCK_GAP} m ahead of the "
+                            "footprint's front edge instead of slowing or failing")
     except PlanningFailed:
         pass
     except Exception as exc:
@@ -110,7 +126,7 @@ def check_global_planner(component: Component, robot: RobotModel) -> list[str]:
     world = scenes.corridor_world()
     known = scenes.known_map(world)
     task = world.task(None)
-    planner = _call(problems, "the factory", lambda: component.factory(dict(component.defaults), robot))
+    planner = _call(problems, "the factory", lambda: component.build(dict(component.defaults), robot, settings=SETTINGS))
     if planner is None:
         return problems
     first = _call(problems, "plan()", lambda: planner.plan(task.start, task.goal, known, 7))
@@ -141,7 +157,7 @@ def check_global_planner(component: Component, robot: RobotModel) -> list[str]:
 def check_simulator(component: Component, robot: RobotModel) -> list[str]:
     problems: list[str] = []
     world = scenes.corridor_world()
-    sim = _call(problems, "the factory", lambda: component.factory(dict(component.defaults)))
+    sim = _call(problems, "the factory", lambda: component.build(dict(component.defaults)))
     if sim is None:
         return problems
     try:
@@ -184,7 +200,7 @@ def synthetic_trace(samples: int = 200, succeeded: bool = True) -> Trace:
 def check_metric(component: Component) -> list[str]:
     assert isinstance(component, MetricComponent)
     problems: list[str] = []
-    metric = _call(problems, "the factory", lambda: component.factory(dict(component.defaults)))
+    metric = _call(problems, "the factory", lambda: component.build(dict(component.defaults)))
     if metric is None:
         return problems
     declared = {v.name for v in component.values}

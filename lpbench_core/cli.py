@@ -14,6 +14,7 @@ from typing import Any
 import click
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
@@ -22,12 +23,14 @@ from .campaign import load_campaign
 from .components import KINDS
 from .errors import DuplicateComponentError, UserError
 from .executor import DEFAULT_TRIAL_LIMIT_S, DaskExecutor, Executor, LocalExecutor, pending_trials, run_campaign
+from .outcome import Outcome
 from .params import parse_assignments, read_param_file
 from .registry import Registry, kind_label
 from .results import ResultsStore, TrialRecord
 from .runner import run_trial
 from .scenario import ComponentConfig, RunSettings, Scenario
-from .summary import HEADLINE, SIGNIFICANCE, format_cell, summarise
+from .printed_summary import chosen_metrics, make_console, metric_options, print_report_line, print_summary
+from .summary import summarise
 from .worker import registry_for
 
 EXIT_USAGE = 2
@@ -62,25 +65,33 @@ def cli() -> None:
 
 @cli.command()
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
-def plugins(as_json: bool) -> None:
-    """List every registered component by kind, with its distribution and version."""
-    registry = _registry()
-    data = {
+@click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
+              help="Also load this importable module as a plugin (repeatable).")
+def plugins(as_json: bool, plugin_modules: tuple[str, ...]) -> None:
+    """List every registered component by kind, with its distribution, version and whether its code
+    imports (a component whose code cannot be imported is listed as broken, with the import error)."""
+    registry = _registry(plugin_modules)
+    data: dict[str, Any] = {
         kind: [
             {"name": e.component.name, "description": e.component.description, "plugin": e.plugin.name,
-             "distribution": e.plugin.distribution, "version": e.plugin.version}
+             "distribution": e.plugin.distribution, "version": e.plugin.version,
+             "error": e.component.import_error()}
             for e in registry.entries(kind)
         ]
         for kind in KINDS
     }
+    for entry in (e for kind in KINDS for e in data[kind]):
+        entry["status"] = "broken" if entry["error"] else "ok"
     data["failures"] = [{"plugin": f.name, "distribution": f.distribution, "reason": f.reason} for f in registry.failures]
     if as_json:
         _echo_json(data)
         return
-    table = Table("kind", "name", "distribution", "version", "description")
+    table = Table("kind", "name", "distribution", "version", "status", "description")
     for kind in KINDS:
         for entry in data[kind]:
-            table.add_row(kind_label(kind), entry["name"], entry["distribution"], entry["version"], entry["description"])
+            status, text = ("ok", entry["description"]) if not entry["error"] else (
+                "[bold red]broken[/]", f"cannot import its code: {escape(entry['error'])}")
+            table.add_row(kind_label(kind), entry["name"], entry["distribution"], entry["version"], status, text)
     _console().print(table)
 
 
@@ -129,6 +140,14 @@ def trial_summary(record: TrialRecord) -> dict[str, Any]:
         "real_time_factor": _finite(sim_time / trace.wall_time_s) if trace.wall_time_s > 0 else None,
         "planner_cycle_ms": {"p50": pct(50), "p95": pct(95), "max": pct(100)},
         "seed": record.scenario.seed,
+        "replans": [{"t": plan.t - trace.t_goal_received, "reason": plan.reason, "planning_time_s": plan.planning_time_s}
+                    for plan in trace.plans[1:]],
+        "recoveries": [{**r, "t": r["t"] - trace.t_goal_received, "t_end": r["t_end"] - trace.t_goal_received}
+                       for r in trace.meta.get("recoveries", [])],
+        "params": trace.meta.get("params", {}),
+        "components": trace.meta.get("components", {}),
+        "versions": dict(record.versions),
+        "metric_errors": trace.meta.get("metric_errors", []),
     }
 
 
@@ -140,6 +159,8 @@ def trial_summary(record: TrialRecord) -> dict[str, Any]:
 @click.option("--global-planner", default="ompl", show_default=True, help="Global planner plugin.")
 @click.option("--simulator", default="pybullet", show_default=True, help="Simulator plugin.")
 @click.option("--seed", default=0, show_default=True, type=int, help="Seed of every noise source.")
+@click.option("--plan-seed", default=0, show_default=True, type=int,
+              help="Seed of the initial global path (a campaign derives it from the scenario).")
 @click.option("--set", "assignments", multiple=True, metavar="KEY=VALUE",
               help="A local-planner parameter (repeatable); 'sim.KEY', 'global.KEY' and 'run.KEY' set the "
                    "simulator's, global planner's and runner's.")
@@ -149,10 +170,15 @@ def trial_summary(record: TrialRecord) -> dict[str, Any]:
 @click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
               help="Also load this importable module as a plugin (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option("--traceback", "-v", "show_traceback", is_flag=True,
+              help="When a component's code raised, print the full traceback on stderr.")
 def trial(world: str, variant: str, task: str | None, planner: str, global_planner: str, simulator: str, seed: int,
-          assignments: tuple[str, ...], params_file: Path | None, out: Path | None, plugin_modules: tuple[str, ...],
-          as_json: bool) -> None:
-    """Run one trial in this process."""
+          plan_seed: int, assignments: tuple[str, ...], params_file: Path | None, out: Path | None,
+          plugin_modules: tuple[str, ...], as_json: bool, show_traceback: bool) -> None:
+    """Run one trial in this process.
+
+    Exits 0 when the trial ran (whatever its outcome), 1 when a component's code raised (outcome
+    ``error``: the message names the component and where it raised), 2 on a mistake in the input."""
     registry = _registry(plugin_modules)
     values = parse_assignments(assignments)
     groups: dict[str, dict[str, Any]] = {"": {}, "sim": {}, "global": {}, "run": {}}
@@ -166,30 +192,40 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
     if params_file is not None:
         local_params = {**read_param_file(params_file, registry.get("local_planner", planner).defaults), **local_params}
     scenario = Scenario(
-        world=world, variant=variant, task=task, seed=seed,
+        world=world, variant=variant, task=task, seed=seed, plan_seed=plan_seed,
         local_planner=ComponentConfig(planner, local_params),
         global_planner=ComponentConfig(global_planner, groups["global"]),
         simulator=ComponentConfig(simulator, groups["sim"]),
         settings=RunSettings.from_mapping(groups["run"]),
     )
-    result = run_trial(scenario, registry)
     cell = f"{world}/{variant}|{planner}"
-    record = TrialRecord(f"{cell}#seed={seed}", "trial", cell, 0, scenario, result.trace, result.metrics)
+    key = f"{cell}#seed={seed}"
     if out is not None:
         with ResultsStore(out) as store:
-            if record.key in store.keys():
-                raise UserError(f"{store.path} already holds this trial ({record.key}); choose another --out or --seed")
+            if key in store.keys():
+                raise UserError(f"{store.path} already holds this trial ({key}); choose another --out or --seed")
+    result = run_trial(scenario, registry)
+    record = TrialRecord(key, "trial", cell, 0, scenario, result.trace, result.metrics, result.versions)
+    if out is not None:
+        with ResultsStore(out) as store:
             store.add(record)
-    registry.trial_finished(record)
+    for fault in registry.trial_finished(record):
+        click.echo(f"lpbench: warning: {fault}", err=True)
     summary = trial_summary(record)
     if as_json:
         _echo_json(summary)
-        return
-    click.echo(f"{summary['outcome']}: {summary['message']}")
-    table = Table("metric", "value")
-    for name, value in summary["metrics"].items():
-        table.add_row(name, "—" if value is None else f"{value:.4g}")
-    _console().print(table)
+    else:
+        click.echo(f"{summary['outcome']}: {summary['message']}")
+        table = Table("metric", "value")
+        for name, value in summary["metrics"].items():
+            table.add_row(name, "—" if value is None else f"{value:.4g}")
+        _console().print(table)
+    for note in summary["metric_errors"]:
+        click.echo(f"lpbench: warning: {note}", err=True)
+    if record.outcome.outcome is Outcome.ERROR:
+        if show_traceback and "traceback" in record.trace.meta:
+            click.echo(str(record.trace.meta["traceback"]), err=True, nl=False)
+        sys.exit(1)
 
 
 @cli.command()
@@ -208,14 +244,16 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
 @click.option("--planner", "planners", multiple=True, metavar="NAME",
               help="Also benchmark this local-planner plugin, with its defaults (repeatable).")
 @click.option("--no-report", is_flag=True, help="Do not write DIR/report.html.")
+@metric_options
 def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, scheduler: str | None,
         dask_local: int | None, trial_limit: float, plugin_modules: tuple[str, ...], planners: tuple[str, ...],
-        no_report: bool) -> None:
+        no_report: bool, metrics: tuple[str, ...], every_metric: bool) -> None:
     """Run a campaign (default: the built-in quick campaign), print its summary, write its report."""
     if scheduler and dask_local:
         raise click.UsageError("--scheduler and --dask-local exclude each other")
     registry = _registry(plugin_modules)
     spec = load_campaign(campaign, registry, planners)
+    chosen_metrics(metrics, every_metric, registry.metric_values(), registry.metric_values())  # fail before running
     console = _console(stderr=True)
     with ResultsStore(out) as store:
         todo = len(pending_trials(spec, store, resume))
@@ -238,11 +276,13 @@ def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, sch
                                     plugin_modules=plugin_modules, progress=progress)
         finally:
             executor.close()
+    for fault in done.hook_faults:
+        click.echo(f"lpbench: warning: {fault}", err=True)
     console.print(f"{done.ran} trials run ({done.failed} did not succeed), {done.skipped} already stored, "
                   f"{len(spec.trials)} in the campaign; results in {out / results.DB_NAME}")
-    _print_summary(out, as_json=False)
+    _print_summary(out, registry, metrics, every_metric)
     if not no_report:
-        console.print(f"report: {_build_report(out, registry)}")
+        print_report_line(_console(), _build_report(out, registry))
 
 
 def _build_report(folder: Path, registry: Registry, out: Path | None = None) -> Path:
@@ -262,56 +302,42 @@ def report(folder: Path, out: Path | None) -> None:
 
 
 def _console(stderr: bool = False) -> Console:
-    """A console that wraps at the terminal's width, or never truncates when output goes to a file."""
-    stream = sys.stderr if stderr else sys.stdout
-    return Console(stderr=stderr, width=None if stream.isatty() else 400)
+    """A console as wide as the terminal, or of a fixed width when output goes to a file or a pipe."""
+    return make_console(stderr)
 
 
-def _print_summary(folder: Path, as_json: bool, metrics: tuple[str, ...] = HEADLINE) -> None:
+def _print_summary(folder: Path, registry: Registry, metrics: tuple[str, ...], every_metric: bool,
+                   as_json: bool = False) -> None:
+    values = registry.metric_values()
     with results.open(folder) as stored:
-        summary = summarise(stored, metrics)
+        summary = summarise(stored, chosen_metrics(metrics, every_metric, stored.metrics["name"], values))
     if as_json:
         _echo_json(summary.to_json_dict())
-        return
-    if summary.empty:
+    elif summary.empty:
         click.echo("no trials stored")
-        return
-    console = _console()
-    table = Table("scenario", *[f"{m} {p}" for m in summary.metrics for p in summary.planners],
-                  title="mean ±95% CI half-width (successful/all trials)")
-    for scenario in summary.scenarios:
-        table.add_row(scenario, *[format_cell(summary.cell(scenario, p, m))
-                                  for m in summary.metrics for p in summary.planners])
-    console.print(table)
-    outcomes = Table(*[str(c) for c in summary.outcomes.columns], title="outcomes")
-    for row in summary.outcomes.itertuples(index=False):
-        outcomes.add_row(*map(str, row))
-    console.print(outcomes)
-    if len(summary.pairs):
-        significant = summary.pairs[summary.pairs.p_value < SIGNIFICANCE]
-        pairs = Table("scenario", "metric", "a", "b", "median a-b", "p", "effect",
-                      title=f"paired differences with p < {SIGNIFICANCE} (Wilcoxon signed-rank)")
-        for row in significant.itertuples(index=False):
-            pairs.add_row(row.scenario, row.metric, row.a, row.b, f"{row.median_difference:.4g}",
-                          f"{row.p_value:.3g}", f"{row.effect:+.2f}")
-        console.print(pairs)
+    else:
+        print_summary(_console(), summary, values)
 
 
 @cli.command()
 @click.argument("folder", type=click.Path(path_type=Path))
-@click.option("--metric", "metrics", multiple=True, metavar="NAME",
-              help="A metric value to show (repeatable) [the paper's Table I columns].")
+@metric_options
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
-def show(folder: Path, metrics: tuple[str, ...], as_json: bool) -> None:
+def show(folder: Path, metrics: tuple[str, ...], every_metric: bool, as_json: bool) -> None:
     """Summarise FOLDER's trials in the paper's Table I layout, with outcome counts and paired tests."""
-    _print_summary(folder, as_json, metrics or HEADLINE)
+    _print_summary(folder, _registry(), metrics, every_metric, as_json)
+    report = folder / results.REPORT_NAME
+    if report.exists() and not as_json:
+        print_report_line(_console(), report)
 
 
 @cli.command()
 @click.argument("name")
-def check(name: str) -> None:
+@click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
+              help="Also load this importable module as a plugin (repeatable).")
+def check(name: str, plugin_modules: tuple[str, ...]) -> None:
     """Run the conformance checks on the component NAME (of every kind it is registered under)."""
-    registry = _registry()
+    registry = _registry(plugin_modules)
     kinds = checks.kinds_of(registry, name)
     if not kinds:
         registry.get("local_planner", name)  # raises the "did you mean" error

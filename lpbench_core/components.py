@@ -5,6 +5,8 @@ A descriptor is cheap to build; the heavy imports (pybullet, casadi, ompl, fcl) 
 
 from __future__ import annotations
 
+import importlib
+import inspect
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -20,19 +22,61 @@ def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
 
 @dataclass(frozen=True)
 class Component:
-    """A named component: ``factory`` builds it (see :mod:`lpbench_core.interfaces` for its arguments),
-    ``defaults`` are its parameters with their default values (the only keys a user may set)."""
+    """A named component.
+
+    - ``factory`` builds it (see :mod:`lpbench_core.interfaces` for its arguments);
+    - ``defaults`` are its parameters with their default values (the keys a user may set);
+    - ``ignored`` are parameter names, or ``fnmatch`` patterns such as ``"*.enabled"``, that a user's file
+      may hold and that the component accepts and ignores (settings of another implementation);
+    - ``module`` is the module the factory imports to build the component (``lpbench_dwb.planner``), so
+      that ``lpbench plugins`` can tell a component whose code cannot be imported without building it;
+      empty when that is the factory's own module.
+    """
 
     name: str
     factory: Callable[..., Any]
     description: str
     defaults: Mapping[str, Any] = field(default_factory=dict)
+    ignored: tuple[str, ...] = ()
+    module: str = ""
     kind: Kind = field(init=False, default="simulator")
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.replace("_", "").replace("-", "").isalnum():
             raise ValueError(f"component name {self.name!r} must be letters, digits, '_' or '-'")
         object.__setattr__(self, "defaults", _frozen(self.defaults))
+        object.__setattr__(self, "ignored", tuple(self.ignored))
+
+    def parameters(self, overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
+        """The defaults updated with ``overrides``, checked (see :func:`~lpbench_core.params.merge_params`)."""
+        from .params import merge_params
+
+        return merge_params(self.defaults, overrides, where, self.ignored)
+
+    def import_error(self) -> str | None:
+        """Why the component's code cannot be imported (one line), or ``None`` when it can."""
+        name = self.module or getattr(self.factory, "__module__", "")
+        if not name:
+            return None
+        try:
+            importlib.import_module(name)
+        except Exception as exc:
+            return f"{type(exc).__name__}: {exc}"
+        return None
+
+    def build(self, *args: Any, settings: Any = None) -> Any:
+        """``factory(*args)``, with ``settings=`` (the trial's :class:`~lpbench_core.scenario.RunSettings`)
+        added when the factory declares a ``settings`` parameter."""
+        if settings is not None and _takes_settings(self.factory):
+            return self.factory(*args, settings=settings)
+        return self.factory(*args)
+
+
+def _takes_settings(factory: Callable[..., Any]) -> bool:
+    try:
+        return "settings" in inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 @dataclass(frozen=True)

@@ -163,11 +163,13 @@ class DaskExecutor:
 
 @dataclass(frozen=True)
 class CampaignRun:
-    """What a run did: trials run now, trials found already stored, and how many of those run failed."""
+    """What a run did: trials run now, trials found already stored, how many of those run failed, and the
+    faults of plugins' ``lpbench_trial_finished`` hooks (one line each)."""
 
     ran: int
     skipped: int
     failed: int
+    hook_faults: list[str]
 
 
 Progress = Callable[[PlannedTrial, TrialRecord], None]
@@ -192,18 +194,19 @@ def run_campaign(campaign: Campaign, registry: Registry, store: ResultsStore, ex
     todo = pending_trials(campaign, store, resume)
     store.set_info("campaign", _campaign_info(campaign))
     failed = 0
+    hook_faults: list[str] = []
     jobs = [(planned, TrialJob(planned.scenario, plugin_modules)) for planned in todo]
     for planned, outcome in executor.results(jobs, limit_s):
         result = outcome if isinstance(outcome, TrialResult) else lost_trial(
             planned.scenario, registry, outcome.reason, outcome.wall_time_s)
         record = TrialRecord(planned.key, campaign.name, planned.cell, planned.trial_index, planned.scenario,
-                             result.trace, result.metrics)
+                             result.trace, result.metrics, result.versions)
         store.add(record)
-        registry.trial_finished(record)
+        hook_faults += registry.trial_finished(record)
         failed += not result.trace.succeeded
         if progress:
             progress(planned, record)
-    return CampaignRun(len(todo), len(campaign.trials) - len(todo), failed)
+    return CampaignRun(len(todo), len(campaign.trials) - len(todo), failed, hook_faults)
 
 
 def _campaign_info(campaign: Campaign) -> dict[str, Any]:

@@ -8,8 +8,17 @@ A component is made by the factory of its descriptor (:mod:`lpbench_core.compone
 - metric: ``factory(params) -> Metric``
 - world: ``factory() -> World``
 
-``params`` is the descriptor's defaults updated with the user's values (unknown keys are rejected
-before the factory is called).
+``params`` is the descriptor's defaults updated with the user's values (unknown keys are rejected, and
+keys the descriptor declares ``ignored`` are dropped, before the factory is called).
+
+A planner's factory that declares a ``settings`` parameter (``factory(params, robot, settings)``) is given
+the trial's :class:`~lpbench_core.scenario.RunSettings`: the control rate (``settings.control_rate``, Hz;
+``settings.control_period``, s), the goal tolerances the runner judges arrival by
+(``settings.xy_goal_tolerance``, m; ``settings.yaw_goal_tolerance``, rad), the per-call budget and the
+rest, so a planner need not repeat them as parameters of its own.
+
+An exception a component raises (other than ``PlanningFailed`` where the interface allows it) ends the
+trial with outcome ``error``; its message names the component and the ``file:line`` where it was raised.
 """
 
 from __future__ import annotations

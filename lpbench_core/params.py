@@ -7,6 +7,7 @@ critic sections (``PathAlign: {scale: 32}``) become dotted keys (``PathAlign.sca
 
 from __future__ import annotations
 
+from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -105,11 +106,21 @@ def _coerce(name: str, default: Any, value: Any, where: str) -> Any:
     raise UserError(f"{where}: parameter {name!r} must be {type(default).__name__}, got {value!r}")
 
 
-def merge_params(defaults: Mapping[str, Any], overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
-    """``defaults`` updated with ``overrides``; an unknown key or a value of the wrong type is a UserError."""
+def is_ignored(name: str, ignored: Iterable[str]) -> bool:
+    """Whether ``name`` matches one of the ``ignored`` names or ``fnmatch`` patterns (``"*.enabled"``)."""
+    return any(fnmatchcase(name, pattern) for pattern in ignored)
+
+
+def merge_params(defaults: Mapping[str, Any], overrides: Mapping[str, Any], where: str,
+                 ignored: Iterable[str] = ()) -> dict[str, Any]:
+    """``defaults`` updated with ``overrides``, less the keys the component accepts and ignores (names or
+    patterns in ``ignored``); any other unknown key, or a value of the wrong type, is a UserError."""
     merged = dict(defaults)
+    ignored = tuple(ignored)
     for name, value in overrides.items():
         if name not in defaults:
+            if is_ignored(name, ignored):
+                continue
             raise UserError(f"{where}: " + unknown_name_message("parameter", name, defaults))
         merged[name] = _coerce(name, defaults[name], value, where)
     return merged

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 from .components import COMPONENT_TYPES, KINDS, Component, Kind, MetricComponent
 from .errors import DuplicateComponentError, UnknownComponentError
+from .faults import ComponentFault, call
 from .names import unknown_name_message
 from .plugins import PluginFailure, PluginInfo, Plugins, get_plugin_manager
 
@@ -94,6 +95,11 @@ class Registry:
         except KeyError:
             raise UnknownComponentError(unknown_name_message(kind_label(kind), name, self.names(kind))) from None
 
+    def origin(self, kind: Kind, name: str) -> PluginInfo:
+        """The plugin (and its distribution and version) that registered the component ``name``."""
+        self.get(kind, name)
+        return self._by_kind[kind][name].plugin
+
     def metric(self, name: str) -> MetricComponent:
         component = self.get("metric", name)
         assert isinstance(component, MetricComponent)
@@ -107,5 +113,14 @@ class Registry:
         """Every metric value name with its unit and better-direction, for tables and reports."""
         return {v.name: v for entry in self.entries("metric") for v in entry.component.values}  # type: ignore[attr-defined]
 
-    def trial_finished(self, record: TrialRecord) -> None:
-        self.plugins.manager.hook.lpbench_trial_finished(record=record)
+    def trial_finished(self, record: TrialRecord) -> list[str]:
+        """Call every plugin's ``lpbench_trial_finished``; a plugin that raises is reported (one line each,
+        returned) and the others still run."""
+        faults = []
+        for impl in self.plugins.manager.hook.lpbench_trial_finished.get_hookimpls():
+            try:
+                call(f"plugin {impl.plugin_name!r} (lpbench_trial_finished)", impl.function,
+                     *[{"record": record}[name] for name in impl.argnames])
+            except ComponentFault as fault:
+                faults.append(str(fault))
+        return faults

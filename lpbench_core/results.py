@@ -8,12 +8,9 @@ Read it back with :func:`open`, which gives pandas DataFrames.
 from __future__ import annotations
 
 import json
-import os
-import platform
 import sqlite3
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
-from importlib import metadata
 from pathlib import Path as FsPath
 from typing import Any, Mapping
 
@@ -23,10 +20,13 @@ import pandas as pd
 from .errors import UserError
 from .geometry import Path, Pose2D
 from .outcome import Outcome, TrialOutcome
+from .provenance import machine_info, package_versions
 from .scenario import Scenario
 from .trace import PlanRecord, Trace
 
 DB_NAME = "results.db"
+REPORT_NAME = "report.html"
+"""The HTML report of the folder's trials (``lpbench report``), beside its results."""
 SCHEMA_VERSION = 1
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS info (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -76,31 +76,6 @@ CREATE TABLE IF NOT EXISTS plans (
     PRIMARY KEY (trial_id, idx)
 );
 """
-
-VERSIONED = ("lpbench", "numpy", "pybullet", "casadi", "ompl", "python-fcl", "pluggy", "pandas")
-
-
-def package_versions(extra: tuple[str, ...] = ()) -> dict[str, str]:
-    """Installed versions of lpbench, its engines and ``extra`` distributions (plugins)."""
-    out = {}
-    for name in VERSIONED + extra:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            continue
-    return out
-
-
-def machine_info() -> dict[str, Any]:
-    return {
-        "node": platform.node(),
-        "system": f"{platform.system()} {platform.release()}",
-        "machine": platform.machine(),
-        "processor": platform.processor(),
-        "cpus": os.cpu_count(),
-        "python": platform.python_version(),
-    }
-
 
 @dataclass(frozen=True)
 class TrialRecord:

@@ -10,19 +10,21 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
 
 from .components import Component, MetricComponent
-from .errors import PlanningFailed
+from .errors import PlanningFailed, UserError
+from .faults import ComponentFault, Guarded, call
 from .geometry import Path, Pose2D, Twist, distances_to_polyline, wrap_angle
 from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
 from .observation import GroundTruth, Observation
 from .outcome import Outcome, TrialOutcome
-from .params import merge_params
+from .provenance import component_origins, package_versions, trial_versions
+from .recoveries import RecoveryRecord, run_recovery
 from .registry import Registry, kind_label
 from .robot import RobotModel, load_robot
 from .scenario import ComponentConfig, RunSettings, Scenario
@@ -31,11 +33,13 @@ from .trace import PlanRecord, Trace, TraceRecorder
 
 @dataclass(frozen=True)
 class TrialResult:
-    """A finished trial: its scenario, trace and metric values."""
+    """A finished trial: its scenario, trace, metric values and the package versions it ran with (those of
+    the process that ran it)."""
 
     scenario: Scenario
     trace: Trace
     metrics: Mapping[str, float]
+    versions: Mapping[str, str] = field(default_factory=package_versions)
 
 
 FOOTPRINT_CLEARING = 0.05
@@ -60,19 +64,25 @@ class TrialEnded(Exception):
 def resolve(registry: Registry, kind: Any, config: ComponentConfig) -> tuple[Component, dict[str, Any]]:
     """The component of a config and its parameters (defaults merged with the user's, checked)."""
     component: Component = registry.get(kind, config.plugin)
-    return component, merge_params(component.defaults, config.params, f"{kind_label(kind)} {config.plugin!r}")
+    return component, component.parameters(config.params, f"{kind_label(kind)} {config.plugin!r}")
 
 
 class TrialLoop:
-    """One trial's state while it runs."""
+    """One trial's state while it runs; also the :class:`~lpbench_core.recoveries.Body` the recovery
+    behaviours drive."""
 
     def __init__(self, sim: Simulator, global_planner: GlobalPlanner, local_planner: LocalPlanner,
-                 goal: Pose2D, settings: RunSettings, seed: int, robot: RobotModel) -> None:
+                 start: Pose2D, goal: Pose2D, settings: RunSettings, seed: int, plan_seed: int,
+                 robot: RobotModel) -> None:
         self.sim, self.gp, self.lp, self.robot = sim, global_planner, local_planner, robot
-        self.goal, self.settings, self.seed = goal, settings, seed
+        self.start, self.goal, self.settings, self.seed, self.plan_seed = start, goal, settings, seed, plan_seed
+        self.footprint = robot.footprint
+        self.control_period = settings.control_period
         self.recorder = TraceRecorder()
         self.known: KnownMap = sim.known_map()
         self.replans = 0
+        self.failures = 0
+        self.recoveries: list[RecoveryRecord] = []
         self.t_goal_received = sim.time
         self.last_plan_t = -math.inf
         self.last_check_t = -math.inf
@@ -86,38 +96,66 @@ class TrialLoop:
         outside = ~self.robot.footprint.contains(local, FOOTPRINT_CLEARING)
         return obs.pose.transform_points(local[outside])
 
+    def plan_initial(self, obs: Observation) -> None:
+        """The path the trial sets out on: with ``initial_path: scenario`` planned from the task's start
+        with the scenario's plan seed, the same for every trial of the scenario; else from the localised
+        pose with the trial's seed."""
+        if self.settings.initial_path == "scenario":
+            self._plan(self.start, obs.t, self.known, self.plan_seed, "initial")
+        else:
+            self._plan(obs.pose, obs.t, self.known, self.seed, "initial")
+
     def plan(self, obs: Observation, reason: str) -> None:
-        """Plan from the localised pose; replans also mark what the lasers see as occupied. A failure
-        raises :class:`PlanningFailed`."""
-        known = self.known if reason == "initial" else self.known.with_points(self.sensed_points(obs))
+        """Plan from the localised pose on the map with what the lasers see marked as occupied, seeded by
+        the trial; a failure raises :class:`PlanningFailed`."""
+        known = self.known.with_points(self.sensed_points(obs))
+        self._plan(obs.pose, obs.t, known, self.seed + len(self.recorder.plans), reason)
+
+    def _plan(self, start: Pose2D, t: float, known: KnownMap, seed: int, reason: str) -> None:
         started = time.perf_counter()
-        try:
-            path = self.gp.plan(obs.pose, self.goal, known, self.seed + len(self.recorder.plans))
-        except PlanningFailed:
-            raise
-        except Exception as exc:
-            raise TrialEnded(Outcome.ERROR, f"global planner raised {type(exc).__name__}: {exc}") from None
-        self.recorder.plan(PlanRecord(obs.t, path, time.perf_counter() - started, reason))
-        self.last_plan_t = obs.t
+        path = self.gp.plan(start, self.goal, known, seed)
+        self.recorder.plan(PlanRecord(t, path, time.perf_counter() - started, reason))
+        self.last_plan_t = t
         self.path = path
         self.lp.set_plan(path, self.goal, known)
 
-    def replan(self, obs: Observation, reason: str) -> None:
-        """Plan anew; when that fails, back up (as nav2's BackUp recovery does) and try once more."""
-        if self.replans >= self.settings.max_replans:
-            raise TrialEnded(Outcome.PLANNER_FAILED, f"{reason}; gave up after {self.replans} replans")
-        self.replans += 1
-        try:
-            self.plan(obs, f"replan: {reason}")
-            return
-        except PlanningFailed as exc:
-            if self.settings.backup_distance <= 0.0:
-                raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner: {exc.reason}") from None
-        self.back_up()
-        try:
-            self.plan(self.sim.observe(), f"replan after backing up: {reason}")
-        except PlanningFailed as exc:
-            raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner, after backing up: {exc.reason}") from None
+    def recover(self, reason: str) -> None:
+        """Answer a failure as nav2's behaviour tree does: run the next recovery behaviour (round robin
+        over ``recoveries``), then plan anew from where the robot is; when that plan fails, answer that
+        failure the same way. Ends the trial when ``max_recoveries`` failures have been answered."""
+        s = self.settings
+        while True:
+            if self.failures >= s.max_recoveries:
+                raise TrialEnded(Outcome.PLANNER_FAILED, f"{reason}; gave up after {self.failures} recoveries")
+            step = f"replan: {reason}"
+            if s.recoveries:
+                name = s.recoveries[self.failures % len(s.recoveries)]
+                t = self.sim.time
+                result = run_recovery(name, self, s)
+                self.recoveries.append(RecoveryRecord(t, self.sim.time, name, reason, result))
+                step = f"replan after {name}: {reason}"
+            self.failures += 1
+            try:
+                self.plan(self.sim.observe(), step)
+                return
+            except PlanningFailed as exc:
+                reason = f"global planner: {exc.reason}"
+
+    def scan_points(self) -> np.ndarray:
+        """Current scan returns (N, 2) in ``base_link``, less the robot's own outline (for recoveries)."""
+        local = self.sim.observe().scan_points()
+        return local[~self.robot.footprint.contains(local, FOOTPRINT_CLEARING)]
+
+    def drive(self, cmd: Twist) -> None:
+        """Command ``cmd`` for one control period, recorded as a cycle that took no planner time."""
+        self.recorder.cycle(self.sim.time, 0.0, cmd, {})
+        self.pending.append((self.sim.time, cmd))
+        self.step_cycle()
+
+    def reset_local_planner(self) -> None:
+        """Give the local planner the current path again: it starts afresh on it."""
+        if self.path is not None:
+            self.lp.set_plan(self.path, self.goal, self.known.with_points(self.sensed_points(self.sim.observe())))
 
     def path_blocked(self, obs: Observation) -> bool:
         """Whether a scan return lies closer to the path ahead of the robot than the footprint's inscribed
@@ -130,26 +168,16 @@ class TrialLoop:
         ahead = self.path.ahead_of(obs.pose.x, obs.pose.y)
         return bool(distances_to_polyline(points, ahead.xy).min() < self.robot.footprint.inscribed_radius)
 
-    def check_path(self, obs: Observation) -> None:
-        """Replan when sensed obstacles block the path; when no other path is found, keep this one (the
-        local planner may still find a way past)."""
-        self.last_check_t = obs.t
-        if self.replans >= self.settings.max_replans or not self.path_blocked(obs):
+    def replan_own(self, obs: Observation, reason: str) -> None:
+        """A replan of the runner's own (blocked path, periodic), at most ``max_replans`` of them; when no
+        other path is found, the old one stays (the local planner may still find a way past)."""
+        if self.replans >= self.settings.max_replans:
             return
         self.replans += 1
         try:
-            self.plan(obs, "replan: path blocked by sensed obstacles")
+            self.plan(obs, reason)
         except PlanningFailed:
             pass
-
-    def back_up(self) -> None:
-        """Drive straight back ``backup_distance`` at ``backup_speed``, then stop (recorded as cycles)."""
-        s = self.settings
-        cycles = math.ceil(s.backup_distance / s.backup_speed / s.control_period)
-        for command in [Twist(-s.backup_speed, 0.0)] * cycles + [Twist()]:
-            self.recorder.cycle(self.sim.time, 0.0, command, {})
-            self.pending.append((self.sim.time, command))
-            self.step_cycle()
 
     def step_cycle(self) -> GroundTruth:
         """One control period of physics, applying due commands and recording every sample; a contact
@@ -173,10 +201,8 @@ class TrialLoop:
             elapsed = time.perf_counter() - started
             if self.settings.replan == "never":
                 raise TrialEnded(Outcome.PLANNER_FAILED, f"local planner: {exc.reason}") from None
-            self.replan(obs, f"local planner: {exc.reason}")
+            self.recover(f"local planner: {exc.reason}")
             return Twist(), elapsed
-        except Exception as exc:
-            raise TrialEnded(Outcome.ERROR, f"local planner raised {type(exc).__name__}: {exc}") from None
         elapsed = time.perf_counter() - started
         if not isinstance(cmd, Twist):
             raise TrialEnded(Outcome.ERROR, f"local planner returned {type(cmd).__name__}, not a Twist")
@@ -200,11 +226,12 @@ class TrialLoop:
         self.recorder.sample(self.sim.ground_truth())
         obs = self.sim.observe()
         try:
-            self.plan(obs, "initial")
+            self.plan_initial(obs)
         except PlanningFailed as exc:
             raise TrialEnded(Outcome.PLANNER_FAILED, f"global planner: {exc.reason}") from None
         ref_pose, ref_t = self.sim.ground_truth().pose, self.sim.time
         progress_pose, progress_t = ref_pose, ref_t
+        recovered = 0
         while True:
             t = self.sim.time
             if t - self.t_goal_received >= s.timeout:
@@ -214,13 +241,19 @@ class TrialLoop:
                     and abs(wrap_angle(obs.pose.yaw - self.goal.yaw)) <= s.yaw_goal_tolerance):
                 return TrialOutcome(Outcome.SUCCEEDED, f"goal reached at t={t:.2f} s")
             if s.replan == "rate" and due(t, self.last_plan_t, s.replan_rate):
-                self.replan(obs, "periodic")
+                self.replan_own(obs, "replan: periodic")
             elif s.replan == "on_blocked" and due(t, self.last_check_t, s.path_check_rate):
-                self.check_path(obs)
+                self.last_check_t = obs.t
+                if self.path_blocked(obs):
+                    self.replan_own(obs, "replan: path blocked by sensed obstacles")
             cmd, compute_s = self.command(obs)
             self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics())
             self.pending.append((t + self.delay(compute_s), cmd))
             gt = self.step_cycle()
+            if self.failures > recovered:  # a recovery is deliberate: judge progress from where it ended
+                recovered = self.failures
+                ref_pose = progress_pose = gt.pose
+                ref_t = progress_t = gt.t
             if gt.pose.distance_to(ref_pose) >= s.stuck_distance:
                 ref_pose, ref_t = gt.pose, gt.t
             elif gt.t - ref_t >= s.stuck_window:
@@ -228,39 +261,64 @@ class TrialLoop:
             if gt.pose.distance_to(progress_pose) >= s.progress_distance:
                 progress_pose, progress_t = gt.pose, gt.t
             elif gt.t - progress_t >= s.progress_window and s.replan != "never":
-                self.replan(self.sim.observe(), f"no progress: moved less than {s.progress_distance} m in "
-                                                f"{s.progress_window:g} s")
-                progress_pose, progress_t = gt.pose, gt.t
+                self.recover(f"no progress: moved less than {s.progress_distance} m in {s.progress_window:g} s")
 
 
 def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None = None) -> TrialResult:
-    """Run one trial and compute its metrics. Faults of components end the trial, never the process;
-    user mistakes (unknown names, bad parameters) raise :class:`~lpbench_core.errors.UserError` first."""
+    """Run one trial and compute its metrics. Faults of components end the trial with outcome ``error``
+    (the traceback in ``trace.meta["traceback"]``), never the process; user mistakes (unknown names, bad
+    parameters) raise :class:`~lpbench_core.errors.UserError` first."""
     wall_start = time.perf_counter()
     world = registry.world(scenario.world)
     instance = world.instance(scenario.variant)
     task = world.task(scenario.task)
-    local_c, local_p = resolve(registry, "local_planner", scenario.local_planner)
-    global_c, global_p = resolve(registry, "global_planner", scenario.global_planner)
-    sim_c, sim_p = resolve(registry, "simulator", scenario.simulator)
-    metrics = build_metrics(registry, scenario.metrics)
+    configs = {"local_planner": scenario.local_planner, "global_planner": scenario.global_planner,
+               "simulator": scenario.simulator}
+    resolved = {kind: resolve(registry, kind, config) for kind, config in configs.items()}
+    metrics = metric_components(registry, scenario.metrics)
     robot = robot or load_robot(scenario.robot, scenario.payload_mass)
-    local_planner: LocalPlanner = local_c.factory(local_p, robot)
-    global_planner: GlobalPlanner = global_c.factory(global_p, robot)
-    sim: Simulator = sim_c.factory(sim_p)
+    components = component_origins(registry, scenario, [m.name for m in metrics])
+    meta: dict[str, object] = {
+        "components": components,
+        "params": {kind: params for kind, (_, params) in resolved.items()} | {"settings": asdict(scenario.settings)},
+    }
+    labels = {kind: f"{kind_label(kind)} {config.plugin!r}" for kind, config in configs.items()}
+
+    def build(kind: str, *args: Any) -> Any:
+        component, params = resolved[kind]
+        made = call(f"{labels[kind]} (its factory)", component.build, params, *args, settings=scenario.settings)
+        return Guarded(made, labels[kind])
+
+    sim: Simulator | None = None
     loop: TrialLoop | None = None
+    outcome: TrialOutcome | None = None
+    t_end = 0.0
     try:
+        local_planner: LocalPlanner = build("local_planner", robot)
+        global_planner: GlobalPlanner = build("global_planner", robot)
+        sim = build("simulator")
         sim.load(instance, robot, task.start, scenario.seed)
-        loop = TrialLoop(sim, global_planner, local_planner, task.goal, scenario.settings, scenario.seed, robot)
+        loop = TrialLoop(sim, global_planner, local_planner, task.start, task.goal, scenario.settings, scenario.seed,
+                         scenario.plan_seed, robot)
         outcome = loop.run()
     except TrialEnded as ended:
         outcome = ended.outcome
-    except Exception as exc:  # the simulator itself failed: the trial is lost, the process goes on
-        outcome = TrialOutcome(Outcome.ERROR, f"simulator raised {type(exc).__name__}: {exc}")
+    except UserError:  # a component refused the user's parameters: the user's mistake, not a fault
+        raise
+    except Exception as exc:  # a component's fault, or lpbench's own: the trial is lost, the process goes on
+        outcome = _fault_outcome(exc, meta)
     finally:
-        t_end = sim.time if loop else 0.0
-        sim.close()
+        if sim is not None:
+            try:
+                t_end = sim.time if loop else 0.0
+                sim.close()
+            except Exception as exc:
+                if outcome is None or outcome.outcome is not Outcome.ERROR:
+                    outcome = _fault_outcome(exc, meta)
+    assert outcome is not None
     recorder = loop.recorder if loop else TraceRecorder()
+    meta["replans"] = len(recorder.plans[1:])
+    meta["recoveries"] = [r.to_dict() for r in loop.recoveries] if loop else []
     trace = recorder.freeze(
         start=task.start,
         goal=task.goal,
@@ -268,34 +326,46 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
         t_goal_received=loop.t_goal_received if loop else 0.0,
         t_end=t_end,
         wall_time_s=time.perf_counter() - wall_start,
-        meta={"replans": loop.replans if loop else 0},
+        meta=meta,
     )
-    return TrialResult(scenario, trace, compute_metrics(trace, metrics))
+    return TrialResult(scenario, trace, compute_metrics(trace, metrics), trial_versions(components))
 
 
-def build_metrics(registry: Registry, names: tuple[str, ...] | None) -> list[tuple[MetricComponent, Metric]]:
-    """The metrics of ``names`` (every registered one when ``None``), built with their defaults."""
-    chosen = names if names is not None else tuple(registry.names("metric"))
-    return [(c, c.factory(dict(c.defaults))) for c in map(registry.metric, chosen)]
+def _fault_outcome(exc: Exception, meta: dict[str, object]) -> TrialOutcome:
+    """Outcome ``error`` with the fault's one-line message; its traceback goes into ``meta``."""
+    fault = exc if isinstance(exc, ComponentFault) else ComponentFault("lpbench's trial runner", exc)
+    meta["traceback"] = fault.traceback
+    return TrialOutcome(Outcome.ERROR, str(fault))
 
 
-def compute_metrics(trace: Trace, metrics: list[tuple[MetricComponent, Metric]]) -> dict[str, float]:
-    """Every metric's values on ``trace``; a metric that raises gives NaN and a note in ``trace.meta``."""
+def metric_components(registry: Registry, names: tuple[str, ...] | None) -> list[MetricComponent]:
+    """The metrics of ``names`` (every registered one when ``None``)."""
+    return [registry.metric(name) for name in (names if names is not None else registry.names("metric"))]
+
+
+def compute_metrics(trace: Trace, metrics: list[MetricComponent]) -> dict[str, float]:
+    """Every metric's values on ``trace``, each built with its defaults; a metric whose factory or
+    ``compute`` raises gives NaN and a one-line note (with file:line) in ``trace.meta["metric_errors"]``."""
     values: dict[str, float] = {}
-    for component, metric in metrics:
+    for component in metrics:
+        label = f"metric {component.name!r}"
         try:
-            values.update({k: float(v) for k, v in metric.compute(trace).items()})
-        except Exception as exc:
+            metric: Metric = call(f"{label} (its factory)", component.build, dict(component.defaults))
+            values.update({k: float(v) for k, v in call(label, metric.compute, trace).items()})
+        except ComponentFault as fault:
             values.update({v.name: math.nan for v in component.values})
             errors = trace.meta.setdefault("metric_errors", [])
             assert isinstance(errors, list)
-            errors.append(f"{component.name}: {type(exc).__name__}: {exc}")
+            errors.append(str(fault))
     return values
 
 
 def lost_trial(scenario: Scenario, registry: Registry, message: str, wall_time_s: float) -> TrialResult:
     """The result of a trial whose process was cut off or died: an empty trace with outcome ``error``."""
     task = registry.world(scenario.world).task(scenario.task)
+    metrics = metric_components(registry, scenario.metrics)
+    components = component_origins(registry, scenario, [m.name for m in metrics])
     trace = TraceRecorder().freeze(start=task.start, goal=task.goal, outcome=TrialOutcome(Outcome.ERROR, message),
-                                   t_goal_received=0.0, t_end=0.0, wall_time_s=wall_time_s)
-    return TrialResult(scenario, trace, compute_metrics(trace, build_metrics(registry, scenario.metrics)))
+                                   t_goal_received=0.0, t_end=0.0, wall_time_s=wall_time_s,
+                                   meta={"components": components})
+    return TrialResult(scenario, trace, compute_metrics(trace, metrics), trial_versions(components))

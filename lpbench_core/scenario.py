@@ -8,9 +8,12 @@ from typing import Any, Literal, Mapping
 
 from .errors import UserError
 from .names import unknown_name_message
+from .recoveries import RECOVERIES
 
 ReplanPolicy = Literal["never", "on_failure", "on_blocked", "rate"]
 REPLAN_POLICIES = ("never", "on_failure", "on_blocked", "rate")
+InitialPath = Literal["scenario", "trial"]
+INITIAL_PATHS = ("scenario", "trial")
 
 
 @dataclass(frozen=True)
@@ -32,9 +35,18 @@ class RunSettings:
       (on failure, and when a check every ``1/path_check_rate`` s finds a scan return closer to the path
       ahead than the footprint's inscribed radius, as nav2's IsPathValid finds inscribed cost on it; a
       replan that finds no path then keeps the old one); or ``rate`` (every ``1/replan_rate`` s, and on
-      failure). At most ``max_replans`` replans.
-    - ``backup_distance`` (m), ``backup_speed`` (m/s): when a replan fails, the robot backs up this far
-      (as nav2's BackUp recovery) and the runner tries once more; 0 disables it.
+      failure). At most ``max_replans`` replans of the runner's own (blocked path, periodic); those after
+      a recovery count against ``max_recoveries``.
+    - ``initial_path``: ``scenario`` (every trial of a scenario, with every planner, sets out on the same
+      global path, planned from the task's start with the scenario's ``plan_seed``, so trials differ by
+      sensor noise and the local planner alone) or ``trial`` (each trial plans its own from its localised
+      start with its own seed). Replans are always the trial's own.
+    - ``recoveries``: the behaviours (:mod:`lpbench_core.recoveries`) run, one per failure, in turn, when
+      the local planner finds no command or makes no progress, or a replan after a recovery finds no
+      path; each is followed by a replan (an empty list: replan only). The trial ends ``planner_failed``
+      at the failure after ``max_recoveries`` have been answered.
+    - ``spin_angle`` (rad), ``spin_speed`` (rad/s), ``wait_time`` (s), ``backup_distance`` (m),
+      ``backup_speed`` (m/s), ``escape_distance`` (m), ``escape_speed`` (m/s): the behaviours' motions.
     - ``latency``: ``lockstep`` (physics waits for the planner), ``measured`` (each call's compute time
       is charged as command delay), or a fixed delay in seconds. Delays are rounded up to the record period.
     """
@@ -53,13 +65,22 @@ class RunSettings:
     replan_rate: float = 0.5
     path_check_rate: float = 1.0
     max_replans: int = 20
+    initial_path: InitialPath = "scenario"
+    recoveries: tuple[str, ...] = RECOVERIES
+    max_recoveries: int = 12
+    spin_angle: float = math.pi / 2
+    spin_speed: float = 0.5
+    wait_time: float = 5.0
     backup_distance: float = 0.3
     backup_speed: float = 0.1
+    escape_distance: float = 1.5
+    escape_speed: float = 0.1
     latency: str | float = "lockstep"
 
     def __post_init__(self) -> None:
         for name in ("control_rate", "record_rate", "timeout", "planner_budget", "stuck_window", "replan_rate",
-                     "path_check_rate", "progress_window", "backup_speed"):
+                     "path_check_rate", "progress_window", "spin_angle", "spin_speed", "backup_distance",
+                     "backup_speed", "escape_distance", "escape_speed"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise UserError(f"run setting {name!r} must be a positive number, got {value!r}")
@@ -70,6 +91,16 @@ class RunSettings:
             )
         if self.replan not in REPLAN_POLICIES:
             raise UserError(unknown_name_message("replan policy", str(self.replan), REPLAN_POLICIES))
+        if self.initial_path not in INITIAL_PATHS:
+            raise UserError(unknown_name_message("initial_path", str(self.initial_path), INITIAL_PATHS))
+        if not isinstance(self.recoveries, (list, tuple)) or not all(isinstance(r, str) for r in self.recoveries):
+            raise UserError(f"run setting 'recoveries' must be a list of behaviours, got {self.recoveries!r}")
+        object.__setattr__(self, "recoveries", tuple(self.recoveries))
+        for name in self.recoveries:
+            if name not in RECOVERIES:
+                raise UserError(unknown_name_message("recovery", name, RECOVERIES))
+        if not isinstance(self.wait_time, (int, float)) or not math.isfinite(self.wait_time) or self.wait_time < 0:
+            raise UserError(f"run setting 'wait_time' must be a non-negative number, got {self.wait_time!r}")
         if isinstance(self.latency, str):
             if self.latency not in ("lockstep", "measured"):
                 raise UserError(f"latency must be 'lockstep', 'measured' or seconds, got {self.latency!r}")
@@ -114,7 +145,10 @@ class ComponentConfig:
 
 @dataclass(frozen=True)
 class Scenario:
-    """One trial's inputs: where, what task, which components with which parameters, which seed."""
+    """One trial's inputs: where, what task, which components with which parameters, which seeds.
+
+    ``seed`` seeds the trial's noise and its replans; ``plan_seed`` the initial global path when the run
+    setting ``initial_path`` is ``scenario`` (a campaign derives it from the scenario alone)."""
 
     world: str
     variant: str
@@ -123,6 +157,7 @@ class Scenario:
     global_planner: ComponentConfig = ComponentConfig("ompl")
     simulator: ComponentConfig = ComponentConfig("pybullet")
     seed: int = 0
+    plan_seed: int = 0
     settings: RunSettings = RunSettings()
     robot: str | None = None
     payload_mass: float | None = None
@@ -147,6 +182,7 @@ class Scenario:
             global_planner=component(data.get("global_planner", {"plugin": "ompl"})),
             simulator=component(data.get("simulator", {"plugin": "pybullet"})),
             seed=int(data.get("seed", 0)),
+            plan_seed=int(data.get("plan_seed", 0)),
             settings=RunSettings.from_mapping(data.get("settings", {})),
             robot=data.get("robot"),
             payload_mass=data.get("payload_mass"),

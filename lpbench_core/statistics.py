@@ -83,6 +83,15 @@ def paired_test(a: np.ndarray, b: np.ndarray) -> PairedTest:
     return PairedTest(int(both.sum()), float(result.statistic), float(result.pvalue), effect, float(np.median(d)))
 
 
+def fewest_pairs(significance: float) -> int:
+    """The fewest pairs with which :func:`paired_test` can give p < ``significance`` (6 for 0.05).
+
+    With n nonzero differences (up to 50) scipy's two-sided Wilcoxon test is exact: by the exact null
+    distribution, or with ties by a permutation test over all 2^n sign flips. Its smallest p-value, all
+    differences of one sign, is 2 / 2^n, below ``significance`` once n > log2(2 / significance)."""
+    return math.floor(math.log2(2.0 / significance)) + 1
+
+
 def _with_scenario(wide: pd.DataFrame) -> pd.DataFrame:
     out = wide.copy()
     out["scenario"] = out["cell"].str.split("|").str[0]

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 import pandas as pd
@@ -46,6 +48,23 @@ class Summary:
                           & (self.cells.metric == metric)]
         return rows.iloc[0] if len(rows) else None
 
+    def best(self, scenario: str, metric: str, better: str) -> str | None:
+        """The planner with the better mean of ``metric`` in ``scenario`` (``better``: lower, higher or none)."""
+        rows = {p: self.cell(scenario, p, metric) for p in self.planners}
+        return _best({p: math.nan if row is None else float(row["mean"]) for p, row in rows.items()}, better)
+
+    def tests_of(self, scenario: str, metric: str, planner: str) -> pd.DataFrame:
+        """The paired tests of ``planner`` against the other planners on ``metric`` in ``scenario``."""
+        if self.pairs.empty:
+            return self.pairs
+        p = self.pairs
+        return p[(p.scenario == scenario) & (p.metric == metric) & ((p.a == planner) | (p.b == planner))]
+
+    def differs_from_all(self, scenario: str, metric: str, planner: str) -> bool:
+        """Whether ``planner``'s values differ from every other planner's with p < :data:`SIGNIFICANCE`."""
+        tests = self.tests_of(scenario, metric, planner)
+        return len(tests) > 0 and bool((tests.p_value < SIGNIFICANCE).all())
+
     def pair(self, scenario: str, metric: str) -> pd.Series | None:
         rows = self.pairs[(self.pairs.scenario == scenario) & (self.pairs.metric == metric)] if len(self.pairs) else []
         return rows.iloc[0] if len(rows) else None
@@ -79,13 +98,41 @@ def summarise(results: Results, metrics: tuple[str, ...] = HEADLINE) -> Summary:
     )
 
 
+def _best(means: Mapping[str, float], better: str) -> str | None:
+    """The planner with the better mean; ``None`` without a direction, with fewer than two means, or a tie."""
+    finite = {p: m for p, m in means.items() if math.isfinite(m)}
+    if better not in ("lower", "higher") or len(finite) < 2:
+        return None
+    ordered = sorted(finite.values(), reverse=better == "higher")
+    if math.isclose(ordered[0], ordered[1], rel_tol=1e-12, abs_tol=0.0):
+        return None
+    return next(p for p, m in finite.items() if m == ordered[0])
+
+
+def format_number(value: float, digits: int = 3) -> str:
+    """``value`` to ``digits`` significant digits, never fewer than its integer digits (``25.9``, ``0.0168``,
+    ``1234``); in scientific notation below 10^-4 and from 10^6 (``1.23e-05``); ``—`` when not finite."""
+    if not math.isfinite(value):
+        return "—"
+    if value == 0:
+        return "0"
+    exponent = math.floor(math.log10(abs(float(f"{value:.{digits - 1}e}"))))
+    if not -4 <= exponent < 6:
+        return f"{value:.{digits - 1}e}"
+    return f"{value:.{max(0, digits - 1 - exponent)}f}"
+
+
+def format_mean(row: pd.Series) -> str:
+    """``12.3 ±0.83``: the mean to 3 significant digits, the half-width of its 95 % CI to 2 (none with one
+    value); ``—`` without values."""
+    if not np.isfinite(row["mean"]):
+        return "—"
+    half = (row.ci_high - row.ci_low) / 2
+    return format_number(row["mean"]) + (f" ±{format_number(half, 2)}" if np.isfinite(half) else "")
+
+
 def format_cell(row: pd.Series | None) -> str:
-    """``12.3 ±0.8 (9/10)``: mean, half-width of the 95 % CI, successful trials out of all."""
+    """``12.3 ±0.83 (9/10)``: :func:`format_mean` and the successful trials out of all."""
     if row is None:
         return ""
-    counts = f"({row.succeeded}/{row.trials})"
-    if not np.isfinite(row["mean"]):
-        return f"— {counts}"
-    half = (row.ci_high - row.ci_low) / 2 if np.isfinite(row.ci_low) else float("nan")
-    spread = f" ±{half:.3g}" if np.isfinite(half) else ""
-    return f"{row['mean']:.4g}{spread} {counts}"
+    return f"{format_mean(row)} ({row.succeeded}/{row.trials})"

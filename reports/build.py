@@ -15,7 +15,7 @@ from lpbench_core import results as results_store
 from lpbench_core.errors import UnknownComponentError
 from lpbench_core.outcome import Outcome
 from lpbench_core.registry import Registry
-from lpbench_core.results import Results
+from lpbench_core.results import REPORT_NAME, Results
 from lpbench_core.scenario import RunSettings
 from lpbench_core.summary import HEADLINE, SIGNIFICANCE, Summary, summarise
 from lpbench_core.trace import Trace
@@ -26,8 +26,6 @@ from .provenance import provenance
 from .series import MAX_PATH_POINTS, BoxStats, box_stats, ee_acceleration, thinned, turning_angle_points
 from .style import planner_colours
 from .tables import MetricColumn, metric_columns, pair_rows, summary_table, trial_table
-
-REPORT_NAME = "report.html"
 
 SECTIONS = ("outcomes", "ee_error", "trajectories", "turning", "distributions", "compute", "ee_acceleration")
 """The page's figure sections, each a list of figures (empty when there is nothing to draw)."""

@@ -31,12 +31,24 @@ class SeedRow:
 
 
 @dataclass(frozen=True)
+class ComponentRow:
+    """Components of one kind from one distribution and version, and how many trials used them."""
+
+    kind: str
+    names: tuple[str, ...]
+    distribution: str
+    version: str
+    trials: int
+
+
+@dataclass(frozen=True)
 class Provenance:
     campaign: str
     source: str | None
     campaign_yaml: str
     base_seed: Any
     versions: Variants
+    components: tuple[ComponentRow, ...]
     machines: Variants
     seeds: tuple[SeedRow, ...]
     first_trial: str
@@ -47,6 +59,23 @@ class Provenance:
 def _variants(column: pd.Series) -> Variants:
     counts = Counter(column)
     return Variants(tuple((json.loads(text), n) for text, n in counts.most_common()))
+
+
+def _components(meta: pd.Series) -> tuple[ComponentRow, ...]:
+    """Which components of each kind came from which distribution and version, and in how many trials,
+    from the trials' stored ``components`` (trials stored before lpbench recorded them have none)."""
+    trials: Counter[tuple[str, str, str]] = Counter()
+    names: dict[tuple[str, str, str], set[str]] = {}
+    for text in meta:
+        used: set[tuple[str, str, str]] = set()
+        for kind, entries in json.loads(text).get("components", {}).items():
+            for entry in entries if isinstance(entries, list) else [entries]:
+                key = (kind.replace("_", " "), entry["distribution"], entry["version"])
+                names.setdefault(key, set()).add(entry["name"])
+                used.add(key)
+        trials.update(used)
+    return tuple(ComponentRow(kind, tuple(sorted(names[(kind, dist, version)])), dist, version, n)
+                 for (kind, dist, version), n in trials.items())
 
 
 def provenance(trials: pd.DataFrame, info: Mapping[str, Any]) -> Provenance:
@@ -66,6 +95,7 @@ def provenance(trials: pd.DataFrame, info: Mapping[str, Any]) -> Provenance:
         campaign_yaml=yaml.safe_dump(spec, sort_keys=False, allow_unicode=True) if spec else "",
         base_seed=spec.get("base_seed", 0),
         versions=_variants(trials["versions"]),
+        components=_components(trials["meta"]),
         machines=_variants(trials["machine"]),
         seeds=rows,
         first_trial=str(trials["created"].min()) if len(trials) else "",

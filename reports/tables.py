@@ -7,6 +7,7 @@ succeeded out of how many ran.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from typing import Any, Mapping
@@ -72,10 +73,6 @@ class PairVerdict:
     effect: float
     median_difference: float
 
-    @property
-    def significant(self) -> bool:
-        return math.isfinite(self.p_value) and self.p_value < SIGNIFICANCE
-
     def describe(self) -> str:
         if not math.isfinite(self.p_value):
             return f"vs {self.other}: no test ({self.n_pairs} pairs, no differences)"
@@ -121,27 +118,12 @@ class SummaryTable:
 
 
 def _verdicts(summary: Summary, scenario: str, metric: str, planner: str) -> tuple[PairVerdict, ...]:
-    if summary.pairs.empty:
-        return ()
-    pairs = summary.pairs[(summary.pairs.scenario == scenario) & (summary.pairs.metric == metric)
-                          & ((summary.pairs.a == planner) | (summary.pairs.b == planner))]
     out = []
-    for row in pairs.itertuples():
+    for row in summary.tests_of(scenario, metric, planner).itertuples():
         sign = 1.0 if row.a == planner else -1.0
         out.append(PairVerdict(row.b if row.a == planner else row.a, int(row.n_pairs), float(row.p_value),
                                sign * float(row.effect), sign * float(row.median_difference)))
     return tuple(out)
-
-
-def _best(means: dict[str, float], better: str) -> str | None:
-    """The planner with the better mean; ``None`` without a direction, with fewer than two means, or a tie."""
-    finite = {p: m for p, m in means.items() if math.isfinite(m)}
-    if better not in ("lower", "higher") or len(finite) < 2:
-        return None
-    ordered = sorted(finite.values(), reverse=better == "higher")
-    if math.isclose(ordered[0], ordered[1], rel_tol=1e-12, abs_tol=0.0):
-        return None
-    return next(p for p, m in finite.items() if m == ordered[0])
 
 
 def summary_table(summary: Summary, columns: list[MetricColumn], where: Mapping[str, str]) -> SummaryTable:
@@ -150,16 +132,13 @@ def summary_table(summary: Summary, columns: list[MetricColumn], where: Mapping[
     for scenario in summary.scenarios:
         cells: list[SummaryCell] = []
         for column in columns:
-            stats = {p: summary.cell(scenario, p, column.name) for p in summary.planners}
-            best = _best({p: float(s["mean"]) if s is not None else math.nan for p, s in stats.items()},
-                         column.better)
+            best = summary.best(scenario, column.name, column.better)
             for planner in summary.planners:
-                verdicts = _verdicts(summary, scenario, column.name, planner)
                 cells.append(SummaryCell(
-                    text=format_cell(stats[planner]),
+                    text=format_cell(summary.cell(scenario, planner, column.name)),
                     best=planner == best,
-                    significant=planner == best and bool(verdicts) and all(v.significant for v in verdicts),
-                    verdicts=verdicts,
+                    significant=planner == best and summary.differs_from_all(scenario, column.name, planner),
+                    verdicts=_verdicts(summary, scenario, column.name, planner),
                 ))
         rows.append(SummaryRow(scenario, where.get(scenario, ""), tuple(cells)))
     return SummaryTable(tuple(columns), tuple(summary.planners), tuple(rows))
@@ -211,14 +190,28 @@ class TrialTable:
 
 
 TRIAL_FIELDS = ("key", "scenario", "planner", "trial_index", "seed", "outcome", "message", "sim_time_s",
-                "wall_time_s")
+                "wall_time_s", "replans", "recoveries")
+TEXT_FIELDS = ("key", "scenario", "planner", "outcome", "message", "recoveries")
+
+
+def recovery_text(meta: str) -> str:
+    """A trial's recoveries, from its stored ``meta`` JSON: ``t=12.3 s escape (no progress: …): drove …``
+    each, ``; ``-separated (times in sim s since the goal was received)."""
+    data = json.loads(meta)
+    t0 = float(data.get("t_goal_received", 0.0))
+    return "; ".join(f"t={r['t'] - t0:.1f} s {r['name']} ({r['reason']}): {r['result']}"
+                     for r in data.get("recoveries", []))
 
 
 def trial_table(wide: pd.DataFrame, metrics: list[str]) -> TrialTable:
-    """One row per trial: identity, outcome and message, times, and the ``metrics`` values."""
+    """One row per trial: identity, outcome and message, times, replans and recoveries, and the
+    ``metrics`` values."""
     columns = TRIAL_FIELDS + tuple(metrics)
-    numeric = tuple(c not in ("key", "scenario", "planner", "outcome", "message") for c in columns)
-    frame = wide.assign(scenario=wide["cell"].str.split("|").str[0]).reindex(columns=list(columns))
+    numeric = tuple(c not in TEXT_FIELDS for c in columns)
+    meta = wide["meta"] if "meta" in wide else pd.Series("{}", index=wide.index)
+    frame = wide.assign(scenario=wide["cell"].str.split("|").str[0],
+                        replans=[float(json.loads(m).get("replans", 0)) for m in meta],
+                        recoveries=[recovery_text(m) for m in meta]).reindex(columns=list(columns))
     rows = tuple(
         tuple(_trial_cell(value, is_number) for value, is_number in zip(record, numeric))
         for record in frame.itertuples(index=False, name=None)

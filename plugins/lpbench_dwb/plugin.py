@@ -18,7 +18,10 @@ exceptions:
 - the local costmap is 5 m square (nav2's tutorial: 3 m), so rollouts at 1 m/s over 1.7 s stay on it.
 
 ROS-only settings (transform_tolerance, debug_trajectory_details, publishers, goal checkers) do not exist
-here: lpbench's runner judges goal arrival.
+here: lpbench's runner judges goal arrival. What nav2 derives from the controller server, DWB takes from
+the trial's run settings: ``sim_period`` is the control period (``1 / control_rate``, nav2's
+``1 / controller_frequency``) and RotateToGoal's ``xy_goal_tolerance`` is the runner's. A nav2 file's
+``FollowPath.xy_goal_tolerance`` is accepted and ignored: set ``run.xy_goal_tolerance`` instead.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from typing import Any, Mapping
 from lpbench_core.components import LocalPlannerComponent
 from lpbench_core.hookspecs import hookimpl
 from lpbench_core.robot import RobotModel
+from lpbench_core.scenario import RunSettings
 
 DEFAULTS: dict[str, Any] = {
     # KinematicParameters (m/s, rad/s, m/s², rad/s²)
@@ -50,7 +54,7 @@ DEFAULTS: dict[str, Any] = {
     "vy_samples": 5,
     "vtheta_samples": 20,
     # trajectory generator
-    "trajectory_generator_name": "dwb_plugins::LimitedAccelGenerator",
+    "trajectory_generator_name": "dwb_plugins::StandardTrajectoryGenerator",
     "sim_time": 1.7,
     "discretize_by_time": False,
     "time_granularity": 0.5,
@@ -58,7 +62,6 @@ DEFAULTS: dict[str, Any] = {
     "angular_granularity": 0.025,
     "include_last_point": True,
     "limit_vel_cmd_in_traj": False,
-    "sim_period": 0.05,
     # DWBLocalPlanner
     "critics": ["RotateToGoal", "Oscillation", "ObstacleFootprint", "GoalAlign", "PathAlign", "PathDist", "GoalDist"],
     "prune_plan": True,
@@ -66,8 +69,7 @@ DEFAULTS: dict[str, Any] = {
     "shorten_transformed_plan": True,
     "forward_prune_distance": 2.0,
     "short_circuit_trajectory_evaluation": True,
-    "xy_goal_tolerance": 0.25,
-    "trans_stopped_velocity": 0.1,
+    "trans_stopped_velocity": 0.25,
     "path_length_tolerance": 1.0,
     # critics
     "RotateToGoal.scale": 32.0,
@@ -80,7 +82,7 @@ DEFAULTS: dict[str, Any] = {
     "Oscillation.x_only_threshold": 0.05,
     "BaseObstacle.scale": 0.02,
     "BaseObstacle.sum_scores": False,
-    "ObstacleFootprint.scale": 0.02,
+    "ObstacleFootprint.scale": 0.4,
     "ObstacleFootprint.sum_scores": False,
     "GoalAlign.scale": 24.0,
     "GoalAlign.forward_point_distance": 0.1,
@@ -108,11 +110,18 @@ DEFAULTS: dict[str, Any] = {
 }
 
 
-def make_dwb(params: Mapping[str, Any], robot: RobotModel) -> Any:
-    """A :class:`~lpbench_dwb.planner.DWBPlanner` for ``robot`` with nav2-named ``params``."""
+IGNORED = ("xy_goal_tolerance",)
+"""nav2 parameters accepted and ignored: the runner's goal tolerance governs (``run.xy_goal_tolerance``)."""
+
+
+def make_dwb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings | None = None) -> Any:
+    """A :class:`~lpbench_dwb.planner.DWBPlanner` for ``robot`` with nav2-named ``params``, its control
+    period and goal tolerance from the trial's ``settings`` (the defaults' when ``None``)."""
     from .planner import DWBPlanner
 
-    return DWBPlanner(params, robot)
+    settings = settings or RunSettings()
+    return DWBPlanner({**params, "sim_period": settings.control_period,
+                       "xy_goal_tolerance": settings.xy_goal_tolerance}, robot)
 
 
 @hookimpl
@@ -123,5 +132,7 @@ def lpbench_local_planners() -> list[LocalPlannerComponent]:
             factory=make_dwb,
             description="Dynamic window (nav2 DWB): sampled velocities rolled out and scored by critics on a local costmap",
             defaults=DEFAULTS,
+            ignored=IGNORED,
+            module="lpbench_dwb.planner",
         )
     ]

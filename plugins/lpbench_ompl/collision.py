@@ -15,11 +15,12 @@ from functools import cached_property
 
 import fcl
 import numpy as np
-from scipy.ndimage import distance_transform_edt
 
 from lpbench_core.geometry import FloatArray, Footprint
-from lpbench_core.maps import OCCUPIED, KnownMap
+from lpbench_core.maps import KnownMap
 from lpbench_core.worlds import Obstacle
+
+from .grid import ClearanceGrid
 
 SLAB_HEIGHT = 1.0
 """Height (m) of the slab every floor outline is extruded into."""
@@ -143,12 +144,9 @@ class CollisionWorld:
         )
 
     @cached_property
-    def cell_clearance(self) -> FloatArray:
-        """Distance (m) from each cell centre to the nearest occupied one, on the grid padded by a ring of
-        occupied cells for the map's edge (so index (i + 1, j + 1) is the map's cell (i, j))."""
-        m = self.known_map
-        occupied = np.pad(m.grid >= OCCUPIED, 1, constant_values=True)
-        return distance_transform_edt(~occupied) * m.resolution
+    def clearance(self) -> ClearanceGrid:
+        """The distance transform of the map's grid, computed once."""
+        return ClearanceGrid.of(self.known_map)
 
     def collides(self, body: fcl.CollisionObject) -> bool:
         """Whether the posed body overlaps anything on the map."""
@@ -176,7 +174,7 @@ class PoseChecker:
     """Whether a body is free at poses of ``world``, deciding from the distance transform of the map grid
     where it can and with fcl where it cannot.
 
-    The world's ``cell_clearance`` holds, per cell, the distance (m) from its centre to the nearest occupied
+    The world's ``clearance`` holds, per cell, the distance (m) from its centre to the nearest occupied
     cell centre (the map's edge counts as occupied). Every obstacle point lies within a cell diagonal of an occupied centre
     (the grid marks cells whose centres are within half a cell of an obstacle, and obstacles are at least
     a cell wide), and a pose lies within half a diagonal of its cell's centre. So a pose whose cell is
@@ -191,24 +189,16 @@ class PoseChecker:
         self.free_beyond = outline.circumscribed_radius + 1.5 * diagonal
         self.hit_within = outline.inscribed_radius - diagonal
 
-    def _cell_distance(self, x: FloatArray, y: FloatArray) -> FloatArray:
-        m, distance = self.world.known_map, self.world.cell_clearance
-        rows, cols = distance.shape
-        x0, y0 = m.origin[0] - m.resolution, m.origin[1] - m.resolution  # the padded grid's corner
-        i = np.clip(((y - y0) / m.resolution).astype(np.intp), 0, rows - 1)
-        j = np.clip(((x - x0) / m.resolution).astype(np.intp), 0, cols - 1)
-        return distance[i, j]
-
     def __call__(self, x: float, y: float, yaw: float) -> bool:
         """Whether the body is free at one pose."""
-        d = float(self._cell_distance(np.array(x), np.array(y)))
+        d = float(self.world.clearance.at(np.array([x, y])))
         if d > self.free_beyond:
             return True
         return d >= self.hit_within and not self.world.collides(self.body.at(x, y, yaw))
 
     def all_free(self, poses: FloatArray) -> bool:
         """Whether the body is free at every one of the (K, 3) poses."""
-        d = self._cell_distance(poses[:, 0], poses[:, 1])
+        d = self.world.clearance.at(poses[:, :2])
         if (d < self.hit_within).any():
             return False
         return all(not self.world.collides(self.body.at(x, y, yaw)) for x, y, yaw in poses[d <= self.free_beyond])

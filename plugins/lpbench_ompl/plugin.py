@@ -43,5 +43,6 @@ def lpbench_global_planners() -> list[GlobalPlannerComponent]:
             factory=make_ompl,
             description="OMPL sampling-based planners (RRT-Connect, RRT*, PRM*, BIT*, ...) on SE(2) with fcl collision checks",
             defaults=DEFAULTS,
+            module="lpbench_ompl.planner",
         )
     ]

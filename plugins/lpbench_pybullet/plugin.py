@@ -30,5 +30,6 @@ def lpbench_simulators() -> list[SimulatorComponent]:
             factory=make_simulator,
             description="pybullet rigid-body physics: wheel-driven base, servoed arm, ray-cast lasers, seeded noise",
             defaults=asdict(SimulatorParams()),
+            module="lpbench_pybullet.sim",
         )
     ]

@@ -27,5 +27,6 @@ def lpbench_local_planners() -> list[LocalPlannerComponent]:
             factory=make_teb,
             description="Timed elastic band (Rösmann et al.): time-optimal band optimised with IPOPT via CasADi",
             defaults=DEFAULTS,
+            module="lpbench_teb.planner",
         )
     ]

@@ -6,13 +6,16 @@ import dataclasses
 
 import pytest
 
+from lpbench_core.components import LocalPlannerComponent
 from lpbench_core.errors import UserError
+from lpbench_core.hookspecs import hookimpl
+from lpbench_core.plugins import PluginInfo
 from lpbench_core.outcome import Outcome
 from lpbench_core.registry import Registry
 from lpbench_core.runner import run_trial
 from lpbench_core.scenario import ComponentConfig, RunSettings, Scenario
 
-from .fakes import FAKE
+from .fakes import FAKE, GoToGoal
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +76,7 @@ def test_standing_still_is_stuck(registry):
 @pytest.mark.parametrize(
     ("mode", "outcome", "words"),
     [
-        ("raise", Outcome.ERROR, "local planner raised RuntimeError: boom"),
+        ("raise", Outcome.ERROR, "local planner 'gotogoal' raised RuntimeError: boom (at tests/core/fakes.py:"),
         ("nan", Outcome.ERROR, "non-finite command"),
         ("sleep", Outcome.ERROR, "over its budget of 0.1 s"),
     ],
@@ -84,17 +87,31 @@ def test_planner_faults_end_the_trial_not_the_process(registry, mode, outcome, w
     assert words in trace.outcome.message
 
 
-def test_local_failure_replans_then_recovers(registry):
+def test_local_failure_runs_the_first_recovery_then_replans(registry):
     trace = run_trial(scenario("fail_once"), registry).trace
     assert trace.outcome.outcome is Outcome.SUCCEEDED
-    assert [p.reason for p in trace.plans] == ["initial", "replan: local planner: blocked"]
+    assert [p.reason for p in trace.plans] == ["initial", "replan after clear_costmap: local planner: blocked"]
+    (record,) = trace.meta["recoveries"]
+    assert (record["name"], record["reason"], record["result"]) == (
+        "clear_costmap", "local planner: blocked", "local planner restarted on the current path")
 
 
-def test_persistent_local_failure_gives_up_after_max_replans(registry):
-    trace = run_trial(scenario("fail", max_replans=3), registry).trace
+def test_persistent_local_failure_runs_the_recoveries_in_turn_then_gives_up(registry):
+    trace = run_trial(scenario("fail", max_recoveries=7, wait_time=1.0), registry).trace
     assert trace.outcome.outcome is Outcome.PLANNER_FAILED
-    assert "gave up after 3 replans" in trace.outcome.message
-    assert len(trace.plans) == 4
+    assert trace.outcome.message == "local planner: blocked; gave up after 7 recoveries"
+    names = [r["name"] for r in trace.meta["recoveries"]]
+    assert names == ["clear_costmap", "escape", "spin", "wait", "back_up", "clear_costmap", "escape"]
+    assert len(trace.plans) == 8
+    waited = next(r for r in trace.meta["recoveries"] if r["name"] == "wait")
+    assert waited["t_end"] - waited["t"] == pytest.approx(1.05, abs=1e-6)  # 1 s, then a stop command
+
+
+def test_without_recoveries_a_failure_only_replans(registry):
+    trace = run_trial(scenario("fail", recoveries=[], max_recoveries=3), registry).trace
+    assert trace.outcome.outcome is Outcome.PLANNER_FAILED
+    assert [p.reason for p in trace.plans[1:]] == ["replan: local planner: blocked"] * 3
+    assert trace.meta["recoveries"] == []
 
 
 def test_local_failure_without_replanning_fails_at_once(registry):
@@ -141,30 +158,34 @@ def test_bad_run_settings(settings, words):
         RunSettings(**settings)
 
 
-def test_no_progress_triggers_a_replan(registry):
+def test_no_progress_triggers_a_recovery(registry):
     trace = run_trial(scenario("stall", progress_window=2.0), registry).trace
     assert trace.outcome.outcome is Outcome.SUCCEEDED
-    assert [p.reason for p in trace.plans] == ["initial", "replan: no progress: moved less than 0.3 m in 2 s"]
+    assert [p.reason for p in trace.plans] == [
+        "initial", "replan after clear_costmap: no progress: moved less than 0.3 m in 2 s"]
     assert trace.plans[1].t == pytest.approx(2.0, abs=0.06)
 
 
-def test_a_failed_replan_backs_up_and_tries_again(registry):
-    sc = scenario("fail_once")
+def test_a_failed_replan_runs_the_next_recovery(registry):
+    sc = scenario("fail_once", recoveries=["clear_costmap", "back_up"])
     sc = Scenario(**{**sc.__dict__, "global_planner": ComponentConfig("straight", {"fail_replans_near": 0.05})})
     trace = run_trial(sc, registry).trace
     assert trace.outcome.outcome is Outcome.SUCCEEDED
-    assert [p.reason for p in trace.plans] == ["initial", "replan after backing up: local planner: blocked"]
+    assert [p.reason for p in trace.plans] == ["initial", "replan after back_up: global planner: boxed in"]
+    assert [r["result"] for r in trace.meta["recoveries"]] == ["local planner restarted on the current path",
+                                                               "backed up 0.3 m"]
     backing = trace.cycles["cmd_vx"] < 0
-    assert backing.sum() == 60  # 0.3 m at 0.1 m/s in 0.05 s cycles
+    assert backing.sum() == 60  # 0.3 m at 0.1 m/s is 3 s: 60 cycles of 0.05 s
     assert trace.samples["x"].min() == pytest.approx(-0.3, abs=0.01)
 
 
-def test_a_replan_that_fails_after_backing_up_ends_the_trial(registry):
-    sc = scenario("fail_once")
+def test_replans_that_keep_failing_end_the_trial_after_max_recoveries(registry):
+    sc = scenario("fail_once", recoveries=["clear_costmap", "back_up"], max_recoveries=4)
     sc = Scenario(**{**sc.__dict__, "global_planner": ComponentConfig("straight", {"fail_replans_near": 5.0})})
     trace = run_trial(sc, registry).trace
     assert trace.outcome.outcome is Outcome.PLANNER_FAILED
-    assert trace.outcome.message == "global planner, after backing up: boxed in"
+    assert trace.outcome.message == "global planner: boxed in; gave up after 4 recoveries"
+    assert [r["name"] for r in trace.meta["recoveries"]] == ["clear_costmap", "back_up"] * 2
 
 
 def test_a_path_blocked_by_what_the_lasers_see_is_replanned(registry):
@@ -186,3 +207,23 @@ def test_a_blocked_path_with_no_other_path_is_kept(registry):
     trace = run_trial(sc, registry).trace
     assert [p.reason for p in trace.plans] == ["initial"]
     assert trace.outcome.outcome is Outcome.COLLISION  # the local planner drove on along the old path
+
+
+def test_a_factory_that_declares_settings_is_given_the_trials(registry):
+    built = []
+
+    def make(params, robot, settings):
+        built.append(settings)
+        return GoToGoal({"mode": "ok", "speed": 1.0}, robot)
+
+    class Probe:
+        @staticmethod
+        @hookimpl
+        def lpbench_local_planners():
+            return [LocalPlannerComponent("probe", make, "records its settings")]
+
+    probed = Registry.load([FAKE, (Probe, PluginInfo("probe", "x", "1"))], autoload=False)
+    chosen = dataclasses.replace(scenario(xy_goal_tolerance=0.1, control_rate=10.0),
+                                 local_planner=ComponentConfig("probe"))
+    assert run_trial(chosen, probed).trace.succeeded
+    assert built == [chosen.settings]

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from lpbench_core.geometry import Path, Pose2D, Twist
+from lpbench_core.scenario import RunSettings
 from lpbench_dwb.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
     LETHAL_OBSTACLE,
@@ -43,7 +44,8 @@ class Cycle:
         self.generator = TrajectoryGenerator.from_params(DEFAULTS, KinematicParameters.from_params(DEFAULTS))
 
     def critic(self, name: str, **overrides):
-        critic = CRITICS[name](name, {**DEFAULTS, **overrides}, self.footprint)
+        params = {**DEFAULTS, "xy_goal_tolerance": RunSettings().xy_goal_tolerance, **overrides}
+        critic = CRITICS[name](name, params, self.footprint)
         critic.prepare(self.frame)
         return critic
 

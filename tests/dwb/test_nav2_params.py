@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from lpbench_core.errors import UserError
 from lpbench_core.params import merge_params, read_param_file
+from lpbench_core.registry import Registry
+from lpbench_core.scenario import RunSettings
 from lpbench_dwb.plugin import DEFAULTS, make_dwb
+
+NAV2_SHIPPED = Path(__file__).resolve().parents[1] / "data" / "nav2_dwb_params.yaml"
 
 NAV2_FILE = """
 controller_server:
@@ -67,6 +73,21 @@ def test_a_nav2_file_sets_dwb_and_its_local_costmap(tmp_path, robot):
     assert params["local_costmap.width"] == 4.0 and isinstance(params["local_costmap.width"], float)
     assert params["local_costmap.inflation_layer.inflation_radius"] == 0.7
     assert make_dwb(params, robot) is not None
+
+
+def test_nav2s_shipped_dwb_controller_loads_unchanged(robot):
+    """nav2_bringup's own params file: its FollowPath xy_goal_tolerance is accepted and ignored (the runner's
+    goal tolerance governs), everything else sets DWB and its local costmap."""
+    component = Registry.load().get("local_planner", "dwb")
+    params = component.parameters(read_param_file(NAV2_SHIPPED, component.defaults), "local planner 'dwb'")
+    assert (params["max_vel_x"], params["acc_lim_theta"], params["trans_stopped_velocity"]) == (0.26, 3.2, 0.25)
+    assert params["critics"] == ["RotateToGoal", "Oscillation", "BaseObstacle", "GoalAlign", "PathAlign", "PathDist",
+                                 "GoalDist"]
+    assert params["local_costmap.width"] == 3.0 and params["local_costmap.inflation_layer.cost_scaling_factor"] == 3.0
+    assert "xy_goal_tolerance" not in params
+    planner = make_dwb(params, robot, RunSettings(xy_goal_tolerance=0.1, control_rate=10.0))
+    rotate = next(c for c in planner.critics if c.name == "RotateToGoal")
+    assert (rotate.xy_goal_tolerance, planner.default_period) == (0.1, 0.1)
 
 
 def test_an_unknown_parameter_in_the_file_is_refused(tmp_path):

@@ -148,7 +148,6 @@ def test_registration_exposes_every_nav2_parameter_with_defaults():
         "short_circuit_trajectory_evaluation",
         "prune_distance",
         "forward_prune_distance",
-        "xy_goal_tolerance",
         "PathAlign.forward_point_distance",
         "RotateToGoal.slowing_factor",
         "Oscillation.oscillation_reset_dist",

@@ -1,31 +1,21 @@
 """The third-party path end to end: lpbench and the example plugin pip-installed into a fresh virtual
-environment (no system site-packages, no editable checkout), then driven through the ``lpbench`` CLI.
-
-Dependencies come from a wheelhouse kept between runs (``$LPBENCH_WHEELHOUSE``, default
-``~/.cache/lpbench/wheelhouse``): the install is tried offline from it first, and only when something is
-missing does ``pip wheel`` fill it from the package index. lpbench and the plugins themselves are always
-built afresh from copies of their folders, so the working tree gets no build artefacts.
+environment (no system site-packages, no editable checkout; see :mod:`tests.venvs`), then driven through
+the ``lpbench`` CLI.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from ..venvs import ROOT, Venv, copy_source, normalise
+
 EXAMPLE = ROOT / "examples" / "lpbench-purepursuit"
 BROKEN_MODULE = Path(__file__).with_name("broken_planners.py")
-WHEELHOUSE = Path(os.environ.get("LPBENCH_WHEELHOUSE", Path.home() / ".cache" / "lpbench" / "wheelhouse"))
-SOURCE_IGNORE = shutil.ignore_patterns(".git", ".venv", "__pycache__", "*.egg-info", "build", "dist",
-                                       ".pytest_cache", ".ruff_cache", "lpbench-out", "out")
-OWN_WHEELS = re.compile(r"^lpbench([_-].*)?-\d")
 BROKEN_PYPROJECT = """\
 [build-system]
 requires = ["setuptools>=69"]
@@ -46,43 +36,6 @@ py-modules = ["lpbench_broken"]
 pytestmark = pytest.mark.slow
 
 
-def normalise(name: str) -> str:
-    return re.sub(r"[-_.]+", "-", name).lower()
-
-
-class Venv:
-    """A virtual environment and the environment variables to run its programs with."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self.bin = path / "bin"
-        self.env = {k: v for k, v in os.environ.items()
-                    if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PYTHONHOME") and not k.startswith("LPBENCH_")}
-        self.env["PATH"] = f"{self.bin}{os.pathsep}{os.environ.get('PATH', '')}"
-
-    def run(self, *args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-        return subprocess.run([str(a) for a in args], cwd=cwd or self.path, env=self.env, capture_output=True,
-                              text=True, timeout=900, check=False)
-
-    def pip_install(self, *targets: str | Path) -> None:
-        """Install ``targets`` offline from the wheelhouse, filling it from the index when something is missing."""
-        offline = ("--no-index", "--find-links", WHEELHOUSE)
-        first = self.run(self.bin / "python", "-m", "pip", "install", "--quiet", *offline, *targets)
-        if first.returncode == 0:
-            return
-        fill = self.run(self.bin / "python", "-m", "pip", "wheel", "--quiet", "--wheel-dir", WHEELHOUSE,
-                        "--find-links", WHEELHOUSE, "setuptools>=69", *targets)
-        for wheel in WHEELHOUSE.glob("*.whl"):
-            if OWN_WHEELS.match(wheel.name):
-                wheel.unlink()  # built from the copies; never reuse them
-        assert fill.returncode == 0, f"could not fill the wheelhouse {WHEELHOUSE}:\n{fill.stderr[-3000:]}"
-        second = self.run(self.bin / "python", "-m", "pip", "install", "--quiet", *offline, *targets)
-        assert second.returncode == 0, f"pip install failed:\n{second.stderr[-3000:]}"
-
-    def lpbench(self, *args: str) -> subprocess.CompletedProcess[str]:
-        return self.run(self.bin / "lpbench", *args)
-
-
 @pytest.fixture(scope="module")
 def sources(tmp_path_factory) -> dict[str, Path]:
     """Copies of lpbench, the example and a broken plugin distribution, to build from."""
@@ -92,18 +45,15 @@ def sources(tmp_path_factory) -> dict[str, Path]:
     (broken / "pyproject.toml").write_text(BROKEN_PYPROJECT)
     shutil.copy(BROKEN_MODULE, broken / "lpbench_broken.py")
     return {
-        "lpbench": Path(shutil.copytree(ROOT, base / "lpbench", ignore=SOURCE_IGNORE)),
-        "example": Path(shutil.copytree(EXAMPLE, base / "lpbench-purepursuit", ignore=SOURCE_IGNORE)),
+        "lpbench": copy_source(ROOT, base / "lpbench"),
+        "example": copy_source(EXAMPLE, base / "lpbench-purepursuit"),
         "broken": broken,
     }
 
 
 @pytest.fixture(scope="module")
 def venv(tmp_path_factory, sources) -> Venv:
-    WHEELHOUSE.mkdir(parents=True, exist_ok=True)
-    path = tmp_path_factory.mktemp("venv") / "env"
-    subprocess.run([sys.executable, "-m", "venv", str(path)], check=True)
-    env = Venv(path)
+    env = Venv.create(tmp_path_factory.mktemp("venv") / "env")
     env.pip_install(sources["lpbench"], f"{sources['example']}[test]")
     return env
 
@@ -136,6 +86,11 @@ def test_a_trial_with_the_plugin(venv, plugins):
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     assert "outcome" in summary
+    version = re.search(r'^version = "(.+)"$', (EXAMPLE / "pyproject.toml").read_text(), re.MULTILINE).group(1)
+    used = summary["components"]["local_planner"]
+    assert (used["name"], normalise(used["distribution"]), used["version"]) == ("purepursuit", "lpbench-purepursuit",
+                                                                               version)
+    assert {normalise(k): v for k, v in summary["versions"].items()}["lpbench-purepursuit"] == version
     names = {kind: {e["name"] for e in plugins[kind]} for kind in ("simulator", "global_planner", "world")}
     if "pybullet" in names["simulator"] and "ompl" in names["global_planner"] and "playground" in names["world"]:
         assert summary["outcome"] == "succeeded", summary["message"]

@@ -19,8 +19,8 @@ from tests.core.fakes import FAKE
 
 
 def fake_campaign(folder: Path, *, trials: int = 6, scenarios: tuple[str, str] = ("A", "A'"),
-                  planners: tuple[str, str] = ("fast", "slow")) -> Registry:
-    """Run the campaign into ``folder``: two scenarios (open, walled) x two planners (1.0 and 0.5 m/s)."""
+                  planners: tuple[str, str] = ("fast", "slow"), speeds: tuple[float, float] = (1.0, 0.5)) -> Registry:
+    """Run the campaign into ``folder``: two scenarios (open, walled) x two planners (``speeds``, m/s)."""
     registry = Registry.load([FAKE])
     open_label, walled_label = scenarios
     fast, slow = planners
@@ -30,8 +30,8 @@ def fake_campaign(folder: Path, *, trials: int = 6, scenarios: tuple[str, str] =
         "trials": trials,
         "scenarios": [{"label": open_label, "world": "line"},
                       {"label": walled_label, "world": "line", "variant": "wall"}],
-        "planners": {fast: {"plugin": "gotogoal", "params": {"speed": 1.0}},
-                     slow: {"plugin": "gotogoal", "params": {"speed": 0.5}}},
+        "planners": {fast: {"plugin": "gotogoal", "params": {"speed": speeds[0]}},
+                     slow: {"plugin": "gotogoal", "params": {"speed": speeds[1]}}},
         "simulator": "kinematic",
         "global_planner": "straight",
         "settings": {"stuck_window": 0.5},

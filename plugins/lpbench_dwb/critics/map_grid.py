@@ -1,7 +1,8 @@
 """Map-grid critics: distances (in cells) over the local costmap to the plan or to the local goal.
 
 As nav2's MapGridCritic, a grid holds for every cell the Manhattan distance (cells) to the nearest target
-cell, a rollout is scored by the grid under its poses (``aggregation_type``: ``last``, ``sum`` or
+cell (what nav2's brushfire from the targets over 4-neighbours, ranked by Manhattan distance, yields
+exactly), a rollout is scored by the grid under its poses (``aggregation_type``: ``last``, ``sum`` or
 ``product``), and the weight is ``resolution * 0.5 * scale``. The align variants score a point
 ``forward_point_distance`` (m) ahead of each pose, so they reward heading along the path or at the goal.
 """
@@ -12,7 +13,7 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
+from scipy.ndimage import distance_transform_cdt
 
 from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Footprint
@@ -40,14 +41,10 @@ def _plan_cells(costmap: LocalCostmap, xy: FloatArray) -> tuple[np.ndarray, np.n
 
 
 def _manhattan_to_nearest(shape: tuple[int, int], rows: np.ndarray, cols: np.ndarray) -> FloatArray:
-    """For every cell, |di| + |dj| to the (Euclidean) nearest of the target cells."""
-    ii, jj = np.arange(shape[0])[:, None], np.arange(shape[1])[None, :]
-    if len(rows) == 1:
-        return (np.abs(ii - rows[0]) + np.abs(jj - cols[0])).astype(float)
-    targets = np.ones(shape, dtype=bool)
-    targets[rows, cols] = False
-    nearest_i, nearest_j = distance_transform_edt(targets, return_distances=False, return_indices=True)
-    return (np.abs(nearest_i - ii) + np.abs(nearest_j - jj)).astype(float)
+    """For every cell, the least |di| + |dj| to any of the target cells."""
+    others = np.ones(shape, dtype=bool)
+    others[rows, cols] = False
+    return distance_transform_cdt(others, metric="taxicab").astype(float)
 
 
 class MapGridCritic(Critic):
