@@ -27,21 +27,73 @@ from __future__ import annotations
 
 import hashlib
 import itertools
-from dataclasses import dataclass
+import json
+import math
+from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path as FsPath
 from typing import Any, Mapping
 
 from .errors import UserError
 from .files import read_yaml
+from .names import unknown_name_message
 from .params import read_param_file
 from .registry import Registry
-from .scenario import ComponentConfig, RunSettings, Scenario
+from .robot import load_robot
+from .scenario import SETTINGS, ComponentConfig, RunSettings, Scenario
+from .schema import Anything, Either, Fields, Key, ListOf, MapOf, Number, Text, table
+from .worlds import check_task_room
 
-CAMPAIGN_KEYS = frozenset(
-    {"name", "description", "base_seed", "trials", "scenarios", "planners", "grid", "settings", "simulator",
-     "global_planner", "metrics", "robot", "payload_mass"}
-)
+LABEL = Text(forbidden="|#")
+"""Scenario and planner labels: ``|`` and ``#`` separate them in the store's keys (``A|dwb#3``)."""
+
+COMPONENT = Either((
+    Text(),
+    Fields({
+        "plugin": Key(Text(), "the component's name", required=True),
+        "params": Key(MapOf(Text(), Anything("a parameter value")), "its parameters (checked by the component)"),
+        "params_file": Key(Text(), "a parameter file, relative to the campaign file (nav2 / teb YAML)"),
+    }, what="a mapping with 'plugin'"),
+))
+
+SCENARIO = Fields({
+    "label": Key(LABEL, "the row's name [world/variant]"),
+    "world": Key(Text(), "a registered world", required=True),
+    "variant": Key(Text(), "a variant of the world [static]"),
+    "task": Key(Text(), "a task of the world [its first]"),
+}, what="a mapping with 'world'")
+
+CAMPAIGN = Fields({
+    "name": Key(Text(), "stored with the results [the file's name]"),
+    "description": Key(Text(), "free text"),
+    "base_seed": Key(Number(integer=True, minimum=0), "every seed derives from it [0]"),
+    "trials": Key(Number(integer=True, minimum=1), "trials per scenario and planner configuration [1]"),
+    "scenarios": Key(ListOf(SCENARIO, min_length=1), "the rows", required=True),
+    "planners": Key(MapOf(LABEL, COMPONENT, min_length=1, what="a mapping of labels to local planners"),
+                    "the columns: label -> plugin name or {plugin, params, params_file}", required=True),
+    "grid": Key(MapOf(LABEL, MapOf(Text(), Anything("a value or a list of values")),
+                      what="a mapping of planner labels to {parameter: values}"),
+                "sweeps: one configuration per combination of the listed values"),
+    "settings": Key(SETTINGS, "run settings (below)"),
+    "simulator": Key(COMPONENT, "[pybullet]"),
+    "global_planner": Key(COMPONENT, "[ompl]"),
+    "metrics": Key(ListOf(Text()), "metric names [every registered one]"),
+    "robot": Key(Text(), "a robot file [the bundled MiR100 + UR10 + RG6]"),
+    "payload_mass": Key(Number(minimum=0.0), "kg held by the gripper [the robot file's]"),
+}, what="a campaign mapping")
+"""Every key of a campaign file, with its type, range and meaning (``docs/campaigns.md`` shows it)."""
+
+def schema_table() -> str:
+    """The Markdown table of every campaign key, run settings with their defaults (``docs/campaigns.md``)."""
+    def shown(value: Any) -> str:
+        return json.dumps(list(value) if isinstance(value, tuple) else round(value, 4) if isinstance(value, float)
+                          else value)
+
+    return table(CAMPAIGN, {f"settings.{k}": shown(v) for k, v in asdict(RunSettings()).items()})
+
+
+MAX_TRIALS = 100_000
+"""The most trials a campaign may expand to unless the user allows more (``lpbench run --max-trials``)."""
 
 
 def default_campaign_path() -> FsPath:
@@ -88,16 +140,12 @@ class Campaign:
         return list(dict.fromkeys(t.scenario.local_planner.name for t in self.trials))
 
 
-def _component(entry: Any, where: str, base: FsPath) -> tuple[str, dict[str, Any], FsPath | None]:
+def _component(entry: str | Mapping[str, Any], base: FsPath) -> tuple[str, dict[str, Any], FsPath | None]:
+    """(plugin, params, parameter file) of an entry :data:`COMPONENT` has checked."""
     if isinstance(entry, str):
         return entry, {}, None
-    if not isinstance(entry, Mapping) or "plugin" not in entry:
-        raise UserError(f"{where}: expected a plugin name or a mapping with 'plugin'")
-    unknown = set(entry) - {"plugin", "params", "params_file"}
-    if unknown:
-        raise UserError(f"{where}: unknown keys {', '.join(sorted(unknown))} (use plugin, params, params_file)")
     params_file = base / entry["params_file"] if "params_file" in entry else None
-    return str(entry["plugin"]), dict(entry.get("params") or {}), params_file
+    return entry["plugin"], dict(entry.get("params") or {}), params_file
 
 
 def _sweep(label: str, params: dict[str, Any], grid: Mapping[str, Any] | None) -> list[tuple[str, dict[str, Any]]]:
@@ -112,58 +160,53 @@ def _sweep(label: str, params: dict[str, Any], grid: Mapping[str, Any] | None) -
     return out
 
 
-def parse_campaign(spec: Mapping[str, Any], registry: Registry, source: FsPath | None = None) -> Campaign:
-    """Expand a campaign mapping into its trials; names and parameters are checked against the registry."""
+def parse_campaign(raw: Any, registry: Registry, source: FsPath | None = None,
+                   max_trials: int = MAX_TRIALS) -> Campaign:
+    """Expand a campaign mapping into its trials. Everything is checked first, against :data:`CAMPAIGN`
+    and the registry: names, each component's parameters by its own rules, every task's room for the
+    robot, and the number of trials (at most ``max_trials``)."""
     where = str(source) if source else "campaign"
     base = source.parent if source else FsPath.cwd()
-    unknown = set(spec) - CAMPAIGN_KEYS
-    if unknown:
-        raise UserError(f"{where}: unknown keys {', '.join(sorted(unknown))}")
-    try:
-        trials_per_cell = int(spec.get("trials", 1))
-        base_seed = int(spec.get("base_seed", 0))
-    except (TypeError, ValueError):
-        raise UserError(f"{where}: trials and base_seed must be whole numbers") from None
-    if trials_per_cell < 1:
-        raise UserError(f"{where}: trials must be at least 1")
-    settings = RunSettings.from_mapping(spec.get("settings") or {})
-    sim_plugin, sim_params, _ = _component(spec.get("simulator", "pybullet"), f"{where}: simulator", base)
-    gp_plugin, gp_params, _ = _component(spec.get("global_planner", "ompl"), f"{where}: global_planner", base)
+    spec = CAMPAIGN.check(raw, f"{where}:")
+    trials_per_cell = spec.get("trials", 1)
+    base_seed = spec.get("base_seed", 0)
+    settings = RunSettings.from_mapping(spec.get("settings", {}), f"{where}: settings")
+    sim_plugin, sim_params, _ = _component(spec.get("simulator", "pybullet"), base)
+    gp_plugin, gp_params, _ = _component(spec.get("global_planner", "ompl"), base)
     registry.get("simulator", sim_plugin).parameters(sim_params, f"{where}: simulator {sim_plugin!r}")
     registry.get("global_planner", gp_plugin).parameters(gp_params, f"{where}: global planner {gp_plugin!r}")
-    metrics = tuple(spec["metrics"]) if spec.get("metrics") is not None else None
+    metrics = spec.get("metrics")
     for name in metrics or ():
         registry.metric(name)
-    planners = spec.get("planners")
-    scenarios = spec.get("scenarios")
-    if not isinstance(planners, Mapping) or not planners:
-        raise UserError(f"{where}: 'planners' must map labels to planner configurations")
-    if not isinstance(scenarios, list) or not scenarios:
-        raise UserError(f"{where}: 'scenarios' must be a non-empty list")
-    grid = spec.get("grid") or {}
+    grid = spec.get("grid", {})
+    for label in grid:
+        if label not in spec["planners"]:
+            raise UserError(f"{where}: grid: " + unknown_name_message("planner label", label, spec["planners"]))
+    sweeps = [(label, *_component(entry, base)) for label, entry in spec["planners"].items()]
+    count = len(spec["scenarios"]) * trials_per_cell * sum(
+        math.prod(len(v) if isinstance(v, (list, tuple)) else 1 for v in grid.get(label, {}).values())
+        for label, *_ in sweeps)
+    if count > max_trials:
+        raise UserError(f"{where}: expands to {count} trials, more than the {max_trials} allowed "
+                        "(lpbench run --max-trials N allows more)")
     configs: list[ComponentConfig] = []
-    for label, entry in planners.items():
-        plugin, params, params_file = _component(entry, f"{where}: planner {label!r}", base)
+    for label, plugin, params, params_file in sweeps:
         component = registry.get("local_planner", plugin)
         if params_file is not None:
             params = {**read_param_file(params_file, component.defaults), **params}
-        for swept_label, swept in _sweep(str(label), params, grid.get(label)):
+        for swept_label, swept in _sweep(label, params, grid.get(label)):
             component.parameters(swept, f"{where}: planner {swept_label!r}")
             configs.append(ComponentConfig(plugin, swept, swept_label))
+    robot = load_robot(spec.get("robot"), spec.get("payload_mass"))
     trials: list[PlannedTrial] = []
     seen: set[str] = set()
-    for entry in scenarios:
-        try:
-            world, variant = entry["world"], entry.get("variant", "static")
-        except (TypeError, KeyError):
-            raise UserError(f"{where}: each scenario needs at least 'world'") from None
-        label = str(entry.get("label", f"{world}/{variant}"))
+    for k, entry in enumerate(spec["scenarios"]):
+        world, variant = entry["world"], entry.get("variant", "static")
+        label = entry.get("label", f"{world}/{variant}")
         if label in seen:
             raise UserError(f"{where}: scenario label {label!r} is used twice")
         seen.add(label)
-        w = registry.world(world)
-        w.instance(variant)
-        w.task(entry.get("task"))
+        check_task_room(registry.world(world), variant, entry.get("task"), robot.footprint, f"{where}: scenarios[{k}]")
         for config in configs:
             for index in range(trials_per_cell):
                 cell = f"{label}|{config.name}"
@@ -171,18 +214,20 @@ def parse_campaign(spec: Mapping[str, Any], registry: Registry, source: FsPath |
                     world=world, variant=variant, task=entry.get("task"), local_planner=config,
                     global_planner=ComponentConfig(gp_plugin, gp_params), simulator=ComponentConfig(sim_plugin, sim_params),
                     seed=derive_seed(base_seed, label, index), plan_seed=derive_plan_seed(base_seed, label),
-                    settings=settings, robot=spec.get("robot"),
-                    payload_mass=spec.get("payload_mass"), metrics=metrics,
+                    settings=settings, robot=spec.get("robot"), payload_mass=spec.get("payload_mass"),
+                    metrics=tuple(metrics) if metrics is not None else None,
                 )
                 trials.append(PlannedTrial(f"{cell}#{index}", cell, label, index, scenario))
-    return Campaign(str(spec.get("name", source.stem if source else "campaign")), dict(spec), tuple(trials), source)
+    return Campaign(str(spec.get("name", source.stem if source else "campaign")), dict(raw), tuple(trials), source)
 
 
-def load_campaign(path: FsPath | str | None, registry: Registry, planners: tuple[str, ...] = ()) -> Campaign:
+def load_campaign(path: FsPath | str | None, registry: Registry, planners: tuple[str, ...] = (),
+                  max_trials: int = MAX_TRIALS) -> Campaign:
     """The campaign in ``path`` (default: the built-in one), with the local-planner plugins ``planners``
     added as configurations of their own, with their defaults."""
     path = FsPath(path) if path else default_campaign_path()
     spec = read_yaml(path)
     if planners:
-        spec["planners"] = {**(spec.get("planners") or {}), **{name: {"plugin": name} for name in planners}}
-    return parse_campaign(spec, registry, path)
+        listed = spec.get("planners")
+        spec["planners"] = {**(listed if isinstance(listed, Mapping) else {}), **{name: name for name in planners}}
+    return parse_campaign(spec, registry, path, max_trials)

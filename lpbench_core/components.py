@@ -12,6 +12,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Literal, Mapping
 
+from .errors import UserError
+from .params import merge_params
+
 KINDS = ("simulator", "global_planner", "local_planner", "metric", "world")
 Kind = Literal["simulator", "global_planner", "local_planner", "metric", "world"]
 
@@ -30,7 +33,10 @@ class Component:
       may hold and that the component accepts and ignores (settings of another implementation);
     - ``module`` is the module the factory imports to build the component (``lpbench_dwb.planner``), so
       that ``lpbench plugins`` can tell a component whose code cannot be imported without building it;
-      empty when that is the factory's own module.
+      empty when that is the factory's own module;
+    - ``check`` validates merged parameters by the component's own rules (ranges, combinations) without
+      building it, raising :class:`~lpbench_core.errors.UserError`, so that a campaign is refused before
+      its first trial rather than in a worker.
     """
 
     name: str
@@ -39,6 +45,7 @@ class Component:
     defaults: Mapping[str, Any] = field(default_factory=dict)
     ignored: tuple[str, ...] = ()
     module: str = ""
+    check: Callable[[Mapping[str, Any]], None] | None = None
     kind: Kind = field(init=False, default="simulator")
 
     def __post_init__(self) -> None:
@@ -48,10 +55,15 @@ class Component:
         object.__setattr__(self, "ignored", tuple(self.ignored))
 
     def parameters(self, overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
-        """The defaults updated with ``overrides``, checked (see :func:`~lpbench_core.params.merge_params`)."""
-        from .params import merge_params
-
-        return merge_params(self.defaults, overrides, where, self.ignored)
+        """The defaults updated with ``overrides``, checked by type (see
+        :func:`~lpbench_core.params.merge_params`) and by the component's own ``check``."""
+        merged = merge_params(self.defaults, overrides, where, self.ignored)
+        if self.check is not None:
+            try:
+                self.check(merged)
+            except UserError as exc:
+                raise UserError(f"{where}: {exc}") from None
+        return merged
 
     def import_error(self) -> str | None:
         """Why the component's code cannot be imported (one line), or ``None`` when it can."""

@@ -7,6 +7,7 @@ critic sections (``PathAlign: {scale: 32}``) become dotted keys (``PathAlign.sca
 
 from __future__ import annotations
 
+import math
 from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -96,6 +97,8 @@ def _coerce(name: str, default: Any, value: Any, where: str) -> Any:
     elif isinstance(default, int) and isinstance(value, int) and not isinstance(value, bool):
         return value
     elif isinstance(default, float) and isinstance(value, (int, float)) and not isinstance(value, bool):
+        if not math.isfinite(value):
+            raise UserError(f"{where}: parameter {name!r} must be a finite number, got {value!r}")
         return float(value)
     elif isinstance(default, str) and isinstance(value, str):
         return value

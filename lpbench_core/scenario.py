@@ -7,8 +7,8 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Any, Literal, Mapping
 
 from .errors import UserError
-from .names import unknown_name_message
 from .recoveries import RECOVERIES
+from .schema import Either, Fields, Key, ListOf, Number, Text
 
 ReplanPolicy = Literal["never", "on_failure", "on_blocked", "rate"]
 REPLAN_POLICIES = ("never", "on_failure", "on_blocked", "rate")
@@ -78,45 +78,20 @@ class RunSettings:
     latency: str | float = "lockstep"
 
     def __post_init__(self) -> None:
-        for name in ("control_rate", "record_rate", "timeout", "planner_budget", "stuck_window", "replan_rate",
-                     "path_check_rate", "progress_window", "spin_angle", "spin_speed", "backup_distance",
-                     "backup_speed", "escape_distance", "escape_speed"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise UserError(f"run setting {name!r} must be a positive number, got {value!r}")
+        checked = SETTINGS.check({f.name: getattr(self, f.name) for f in fields(self)}, "run settings")
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
         ratio = self.record_rate / self.control_rate
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise UserError(
                 f"record_rate ({self.record_rate} Hz) must be a whole multiple of control_rate ({self.control_rate} Hz)"
             )
-        if self.replan not in REPLAN_POLICIES:
-            raise UserError(unknown_name_message("replan policy", str(self.replan), REPLAN_POLICIES))
-        if self.initial_path not in INITIAL_PATHS:
-            raise UserError(unknown_name_message("initial_path", str(self.initial_path), INITIAL_PATHS))
-        if not isinstance(self.recoveries, (list, tuple)) or not all(isinstance(r, str) for r in self.recoveries):
-            raise UserError(f"run setting 'recoveries' must be a list of behaviours, got {self.recoveries!r}")
-        object.__setattr__(self, "recoveries", tuple(self.recoveries))
-        for name in self.recoveries:
-            if name not in RECOVERIES:
-                raise UserError(unknown_name_message("recovery", name, RECOVERIES))
-        if not isinstance(self.wait_time, (int, float)) or not math.isfinite(self.wait_time) or self.wait_time < 0:
-            raise UserError(f"run setting 'wait_time' must be a non-negative number, got {self.wait_time!r}")
-        if isinstance(self.latency, str):
-            if self.latency not in ("lockstep", "measured"):
-                raise UserError(f"latency must be 'lockstep', 'measured' or seconds, got {self.latency!r}")
-        elif not math.isfinite(self.latency) or self.latency < 0:
-            raise UserError(f"latency must be a non-negative number of seconds, got {self.latency!r}")
 
     @classmethod
-    def from_mapping(cls, data: Mapping[str, Any]) -> RunSettings:
-        known = {f.name for f in fields(cls)}
-        for key in data:
-            if key not in known:
-                raise UserError(unknown_name_message("run setting", key, known))
-        try:
-            return cls(**data)
-        except TypeError as exc:
-            raise UserError(f"run settings: {exc}") from None
+    def from_mapping(cls, data: Any, where: str = "run settings") -> RunSettings:
+        """Settings from a mapping users wrote (a campaign's ``settings``, ``--set run.KEY``), checked
+        against :data:`SETTINGS` (types, ranges, unknown keys) with ``where`` in every message."""
+        return cls(**SETTINGS.check(data, where))
 
     @property
     def control_period(self) -> float:
@@ -125,6 +100,40 @@ class RunSettings:
     @property
     def samples_per_cycle(self) -> int:
         return round(self.record_rate / self.control_rate)
+
+
+POSITIVE = Number(minimum=0.0, above=True)
+NON_NEGATIVE = Number(minimum=0.0)
+
+SETTINGS = Fields({
+    "control_rate": Key(POSITIVE, "Hz, local-planner calls"),
+    "record_rate": Key(POSITIVE, "Hz, ground-truth samples; a whole multiple of control_rate"),
+    "xy_goal_tolerance": Key(POSITIVE, "m, the goal checker shared by every planner (on the localised pose)"),
+    "yaw_goal_tolerance": Key(POSITIVE, "rad"),
+    "timeout": Key(POSITIVE, "sim s from goal received"),
+    "stuck_window": Key(POSITIVE, "s; less than stuck_distance of motion in that time is stuck"),
+    "stuck_distance": Key(POSITIVE, "m"),
+    "progress_window": Key(POSITIVE, "s; less than progress_distance in that time is a failure (a recovery)"),
+    "progress_distance": Key(POSITIVE, "m (nav2's progress checker)"),
+    "planner_budget": Key(POSITIVE, "wall s one local-planner call may take"),
+    "replan": Key(Text(choices=REPLAN_POLICIES), "when the runner replans"),
+    "replan_rate": Key(POSITIVE, "Hz, with replan: rate"),
+    "path_check_rate": Key(POSITIVE, "Hz, with replan: on_blocked"),
+    "max_replans": Key(Number(integer=True, minimum=0), "replans of the runner's own (blocked path, periodic)"),
+    "initial_path": Key(Text(choices=INITIAL_PATHS), "one initial path per scenario, or per trial"),
+    "recoveries": Key(ListOf(Text(choices=RECOVERIES)), "behaviours run in turn, one per failure"),
+    "max_recoveries": Key(Number(integer=True, minimum=0), "failures answered before the trial ends planner_failed"),
+    "spin_angle": Key(POSITIVE, "rad turned by spin"),
+    "spin_speed": Key(POSITIVE, "rad/s"),
+    "wait_time": Key(NON_NEGATIVE, "s stood still by wait"),
+    "backup_distance": Key(POSITIVE, "m backed up straight by back_up"),
+    "backup_speed": Key(POSITIVE, "m/s"),
+    "escape_distance": Key(POSITIVE, "m at most along escape's arcs"),
+    "escape_speed": Key(POSITIVE, "m/s"),
+    "latency": Key(Either((Text(choices=("lockstep", "measured")), NON_NEGATIVE)),
+                   "lockstep, measured, or s of command delay"),
+}, what="a mapping of run settings")
+"""Every run setting: its type, range and meaning (``docs/campaigns.md`` shows this table)."""
 
 
 @dataclass(frozen=True)

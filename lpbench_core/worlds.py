@@ -16,8 +16,9 @@ import numpy as np
 
 from .errors import UnknownComponentError, UserError
 from .files import read_yaml
-from .geometry import FloatArray, Pose2D, wrap_angle
+from .geometry import FloatArray, Footprint, Pose2D, wrap_angle
 from .names import unknown_name_message
+from .schema import Fields, Flag, Key, ListOf, MapOf, Number, Text, at, fail
 
 SHAPES = ("box", "cylinder")
 DEFAULT_HEIGHT = 1.0
@@ -164,10 +165,94 @@ class WorldInstance:
         return self.variant.arm_trajectory
 
 
+POINT = ListOf(Number(), min_length=2, max_length=2)
+POSE = ListOf(Number(), min_length=2, max_length=3)
+POSITIVE = Number(minimum=0.0, above=True)
+
+OBSTACLE = Fields({
+    "id": Key(Text(), "unique in the world", required=True),
+    "shape": Key(Text(choices=SHAPES), "[box]"),
+    "center": Key(POINT, "m, map frame [the first waypoint]"),
+    "size": Key(ListOf(POSITIVE, min_length=2, max_length=3), "m: length, width[, height] (box)"),
+    "radius": Key(POSITIVE, "m (cylinder)"),
+    "height": Key(POSITIVE, "m (cylinder)"),
+    "yaw": Key(Number(), "rad"),
+    "mapped": Key(Flag(), "on the robot's map [true in the scene, false in a variant's add]"),
+    "waypoints": Key(ListOf(POINT, min_length=2), "m: a moving obstacle walks them"),
+    "speed": Key(Number(minimum=0.0), "m/s along the waypoints"),
+    "loop": Key(Flag(), "back to the first waypoint after the last [true], else back and forth"),
+    "repeat": Key(Fields({"count": Key(Number(integer=True, minimum=1), required=True),
+                          "step": Key(POINT, "m between copies", required=True)}, what="{count, step}"),
+                  "a row of copies, ids suffixed _0, _1, ..."),
+}, what="an obstacle mapping", check_all=lambda o, where: _obstacle_shape(o, where))
+
+TASK = Fields({
+    "name": Key(Text(), required=True),
+    "start": Key(POSE, "[x, y, yaw] m, rad", required=True),
+    "goal": Key(POSE, "[x, y, yaw] m, rad", required=True),
+    "route_length": Key(POSITIVE, "m, the documented shortest route, for reference"),
+}, what="a task mapping")
+
+VARIANT = Fields({
+    "description": Key(Text()),
+    "add": Key(ListOf(OBSTACLE), "obstacles added (unmapped unless they say mapped: true)"),
+    "remove": Key(ListOf(Text()), "ids of the scene's obstacles taken away"),
+    "arm_trajectory": Key(Fields({"times": Key(ListOf(Number(minimum=0.0), min_length=1), "s", required=True),
+                                  "joints": Key(ListOf(ListOf(Number(), min_length=1), min_length=1), "rad",
+                                                required=True)}, what="{times, joints}"),
+                          "joint targets the arm follows while the base drives"),
+}, what="a variant mapping", empty_ok=True)
+
+WORLD = Fields({
+    "name": Key(Text(), required=True),
+    "description": Key(Text()),
+    "bounds": Key(ListOf(Number(), min_length=4, max_length=4), "[x_min, y_min, x_max, y_max] m", required=True),
+    "obstacles": Key(ListOf(OBSTACLE), "the scene"),
+    "tasks": Key(ListOf(TASK, min_length=1), required=True),
+    "variants": Key(MapOf(Text(), VARIANT), "name -> variant"),
+}, what="a world mapping", check_all=lambda w, where: _inside_bounds(w, where))
+"""Every key of a world file (``docs/worlds.md``)."""
+
+
+def _obstacle_shape(entry: Mapping[str, Any], where: str) -> None:
+    shape = entry.get("shape", "box")
+    needs = ("radius",) if shape == "cylinder" else ("size",)
+    if "center" not in entry and "waypoints" not in entry:
+        raise fail(where, "needs 'center' or 'waypoints'")
+    for key in needs:
+        if key not in entry:
+            raise fail(where, f"a {shape} needs {key!r}")
+
+
+def _inside_bounds(world: Mapping[str, Any], where: str) -> None:
+    x0, y0, x1, y1 = world["bounds"]
+    if not (x0 < x1 and y0 < y1):
+        raise fail(at(where, "bounds"), f"must be [x_min, y_min, x_max, y_max] with min < max, got {list(world['bounds'])}")
+    for k, task in enumerate(world["tasks"]):
+        for end in ("start", "goal"):
+            x, y = task[end][:2]
+            if not (x0 <= x <= x1 and y0 <= y <= y1):
+                raise fail(at(where, f"tasks[{k}].{end}"), f"({x:g}, {y:g}) lies outside the bounds {list(world['bounds'])}")
+
+
+def check_task_room(world: World, variant: str, task: str | None, footprint: Footprint, where: str) -> None:
+    """Refuse a task whose start or goal leaves no room for ``footprint``: an obstacle of the variant
+    (mapped or not; a moving one at its start, for the start only) overlaps it there."""
+    instance, chosen = world.instance(variant), world.task(task)
+    edges = np.vstack([np.linspace(a, b, 25) for a, b in zip(footprint.vertices, np.roll(footprint.vertices, -1, axis=0))])
+    for end, pose in (("start", chosen.start), ("goal", chosen.goal)):
+        outline = pose.transform_points(edges)
+        for obstacle in instance.obstacles:
+            if obstacle.moves and end == "goal":
+                continue
+            inside = footprint.contains(pose.inverse().transform_points(obstacle.outline()))
+            if obstacle.contains(outline).any() or inside.any():
+                raise UserError(f"{where}: task {chosen.name!r} of world {world.name!r} ({variant}): the robot has no "
+                                f"room at its {end} ({pose.x:g}, {pose.y:g}): {obstacle.id!r} overlaps its footprint")
+
+
 def _obstacle(entry: Mapping[str, Any], mapped_default: bool) -> Obstacle:
     shape = entry.get("shape", "box")
-    if shape not in SHAPES:
-        raise UserError(f"obstacle {entry.get('id')!r}: shape must be one of {', '.join(SHAPES)}, not {shape!r}")
     waypoints = tuple((float(p[0]), float(p[1])) for p in entry.get("waypoints", ()))
     x, y = entry["center"][:2] if "center" in entry else waypoints[0]
     if shape == "cylinder":
@@ -178,8 +263,6 @@ def _obstacle(entry: Mapping[str, Any], mapped_default: bool) -> Obstacle:
         sx, sy, *rest = entry["size"]
         size = (float(sx), float(sy), float(rest[0]) if rest else DEFAULT_HEIGHT)
         radius = 0.0
-    if min(size) <= 0:
-        raise UserError(f"obstacle {entry.get('id')!r}: sizes must be positive, got {size}")
     return Obstacle(
         id=str(entry["id"]),
         shape=shape,
@@ -229,9 +312,10 @@ def _arm_trajectory(entry: Mapping[str, Any], where: str) -> ArmTrajectory:
     return ArmTrajectory(times, joints)
 
 
-def parse_world(data: Mapping[str, Any], source: FsPath | None = None) -> World:
-    """Build a :class:`World` from the mapping of a world file."""
-    where = str(source) if source else data.get("name", "world")
+def parse_world(raw: Any, source: FsPath | None = None) -> World:
+    """Build a :class:`World` from the mapping of a world file, checked against :data:`WORLD`."""
+    where = str(source) if source else str(raw.get("name", "world")) if isinstance(raw, Mapping) else "world"
+    data = WORLD.check(raw, f"{where}:")
     try:
         obstacles = tuple(_expand(data.get("obstacles", ()), mapped_default=True))
         ids = [o.id for o in obstacles]
@@ -247,8 +331,6 @@ def parse_world(data: Mapping[str, Any], source: FsPath | None = None) -> World:
             )
             for t in data["tasks"]
         )
-        if not tasks:
-            raise UserError(f"{where}: a world needs at least one task")
         variants: dict[str, Variant] = {"static": Variant("static", "the map is the world")}
         for name, v in (data.get("variants") or {}).items():
             v = v or {}

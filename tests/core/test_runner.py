@@ -150,8 +150,8 @@ def test_unknown_parameter_is_a_user_error(registry):
 
 @pytest.mark.parametrize(
     ("settings", "words"),
-    [({"record_rate": 30.0}, "whole multiple"), ({"replan": "sometimes"}, "unknown replan policy"),
-     ({"latency": "soon"}, "latency must be"), ({"timeout": -1}, "positive number")],
+    [({"record_rate": 30.0}, "whole multiple"), ({"replan": "sometimes"}, r"replan: unknown value 'sometimes'"),
+     ({"latency": "soon"}, r"latency: unknown value 'soon'"), ({"timeout": -1}, r"timeout: must be a number > 0")],
 )
 def test_bad_run_settings(settings, words):
     with pytest.raises(UserError, match=words):

@@ -61,10 +61,10 @@ def test_a_moving_obstacle_walks_its_waypoints_back_and_forth():
         ({"variants": {"v": {"arm_trajectory": {"times": [0, 1], "joints": [[0] * 6]}}}}, "as many joint rows"),
         ({"obstacles": [{"id": "a", "center": [1, 1], "size": [1, 1]}, {"id": "a", "center": [2, 2], "size": [1, 1]}]},
          "duplicate obstacle ids a"),
-        ({"obstacles": [{"id": "a", "shape": "cone", "center": [1, 1]}]}, "shape must be one of box, cylinder"),
-        ({"obstacles": [{"id": "a", "center": [1, 1], "size": [1, -1]}]}, "sizes must be positive"),
-        ({"tasks": []}, "at least one task"),
-        ({"bounds": None}, "not a valid world file"),
+        ({"obstacles": [{"id": "a", "shape": "cone", "center": [1, 1]}]}, r"obstacles\[0\].shape: unknown value 'cone'; did you mean 'cylinder'"),
+        ({"obstacles": [{"id": "a", "center": [1, 1], "size": [1, -1]}]}, r"obstacles\[0\].size\[1\]: must be a number > 0, got -1"),
+        ({"tasks": []}, r"tasks: must be a list of 1\+ \(a task mapping\), got 0 items"),
+        ({"bounds": None}, r"bounds: must be a list of 4 \(a number\), got None"),
     ],
 )
 def test_mistakes_are_refused_with_a_reason(changes, words):
