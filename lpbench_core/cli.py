@@ -5,8 +5,10 @@ click parses the commands; every user mistake ends in one line on stderr and exi
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -19,19 +21,22 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from . import __version__, checks, results
-from .campaign import load_campaign
+from .campaign import MAX_TRIALS, load_campaign
 from .components import KINDS
 from .errors import DuplicateComponentError, UserError
 from .executor import DEFAULT_TRIAL_LIMIT_S, DaskExecutor, Executor, LocalExecutor, pending_trials, run_campaign
 from .outcome import Outcome
 from .params import parse_assignments, read_param_file
 from .registry import Registry, kind_label
-from .results import ResultsStore, TrialRecord
+from .results import ResultsStore, StoreWriteError, TrialRecord
+from .robot import load_robot
 from .runner import run_trial
 from .scenario import ComponentConfig, RunSettings, Scenario
+from .store_owner import SINGLE_TRIALS, Claim
 from .printed_summary import chosen_metrics, make_console, metric_options, print_report_line, print_summary
 from .summary import summarise
 from .worker import registry_for
+from .worlds import check_task_room
 
 EXIT_USAGE = 2
 
@@ -198,16 +203,19 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
         simulator=ComponentConfig(simulator, groups["sim"]),
         settings=RunSettings.from_mapping(groups["run"]),
     )
+    robot = load_robot()
+    check_task_room(registry.world(world), variant, task, robot.footprint, "lpbench trial")
     cell = f"{world}/{variant}|{planner}"
     key = f"{cell}#seed={seed}"
-    if out is not None:
-        with ResultsStore(out) as store:
+    with (ResultsStore(out) if out is not None else contextlib.nullcontext()) as store:  # locked until stored
+        if store is not None:
+            store.admit(SINGLE_TRIALS)
             if key in store.keys():
                 raise UserError(f"{store.path} already holds this trial ({key}); choose another --out or --seed")
-    result = run_trial(scenario, registry)
-    record = TrialRecord(key, "trial", cell, 0, scenario, result.trace, result.metrics, result.versions)
-    if out is not None:
-        with ResultsStore(out) as store:
+        result = run_trial(scenario, registry, robot)
+        record = TrialRecord(key, "trial", cell, 0, scenario, result.trace, result.metrics, result.versions)
+        if store is not None:
+            store.set_owner(SINGLE_TRIALS.owner)
             store.add(record)
     for fault in registry.trial_finished(record):
         click.echo(f"lpbench: warning: {fault}", err=True)
@@ -233,6 +241,9 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
 @click.option("--out", type=click.Path(path_type=Path), default=Path("lpbench-out"), show_default=True,
               help="Output folder (results.db, report.html).")
 @click.option("--resume", is_flag=True, help="Run only the trials missing from --out.")
+@click.option("--extend", is_flag=True,
+              help="Add this campaign's new planners, scenarios and trials to the campaign of the same name in "
+                   "--out, whose stored trials it must plan unchanged; runs only what is missing, as --resume.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local worker processes [all cores].")
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="Run on a Dask cluster (tcp://host:8786).")
 @click.option("--dask-local", type=click.IntRange(min=1), default=None, metavar="N",
@@ -244,19 +255,25 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
 @click.option("--planner", "planners", multiple=True, metavar="NAME",
               help="Also benchmark this local-planner plugin, with its defaults (repeatable).")
 @click.option("--no-report", is_flag=True, help="Do not write DIR/report.html.")
+@click.option("--max-trials", type=click.IntRange(min=1), default=MAX_TRIALS, show_default=True,
+              help="Refuse a campaign that expands to more trials than this.")
 @metric_options
-def run(campaign: Path | None, out: Path, resume: bool, workers: int | None, scheduler: str | None,
+def run(campaign: Path | None, out: Path, resume: bool, extend: bool, workers: int | None, scheduler: str | None,
         dask_local: int | None, trial_limit: float, plugin_modules: tuple[str, ...], planners: tuple[str, ...],
-        no_report: bool, metrics: tuple[str, ...], every_metric: bool) -> None:
+        no_report: bool, max_trials: int, metrics: tuple[str, ...], every_metric: bool) -> None:
     """Run a campaign (default: the built-in quick campaign), print its summary, write its report."""
     if scheduler and dask_local:
         raise click.UsageError("--scheduler and --dask-local exclude each other")
     registry = _registry(plugin_modules)
-    spec = load_campaign(campaign, registry, planners)
+    spec = load_campaign(campaign, registry, planners, max_trials)
     chosen_metrics(metrics, every_metric, registry.metric_values(), registry.metric_values())  # fail before running
     console = _console(stderr=True)
+    claim = Claim.of_campaign(spec)
+    resume = resume or extend
     with ResultsStore(out) as store:
+        store.admit(claim, extend=extend)
         todo = len(pending_trials(spec, store, resume))
+        store.set_owner(claim.owner)
         executor: Executor = DaskExecutor(scheduler, dask_local) if scheduler or dask_local else LocalExecutor(workers)
         failed = 0
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("failed {task.fields[failed]}"),
@@ -356,21 +373,35 @@ def check(name: str, plugin_modules: tuple[str, ...]) -> None:
         sys.exit(1)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it ends a command as Ctrl-C does: a run's executor stops
+    its workers and the store is closed, keeping every trial stored so far."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    signal.signal(signal.SIGTERM, lambda *_: None)  # a repeated SIGTERM must not cut the clean-up short
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the CLI, turning user mistakes into one line on stderr and exit code 2."""
+    """Entry point: run the CLI, turning user mistakes into one line on stderr and exit code 2, a store
+    that refused a write into one line and exit code 1, and SIGINT and SIGTERM into 130 and 143."""
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         cli.main(args=argv, prog_name="lpbench", standalone_mode=False)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        click.echo("lpbench: interrupted", err=True)
-        sys.exit(130)
+    except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # click turns KeyboardInterrupt into Abort
+        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        click.echo(f"lpbench: {'terminated' if terminated else 'interrupted'}; stored trials are kept "
+                   "(lpbench run --resume runs the rest)", err=True)
+        sys.exit(143 if terminated else 130)
     except click.ClickException as exc:
         click.echo(f"lpbench: error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code if exc.exit_code != 1 else EXIT_USAGE)
     except (UserError, DuplicateComponentError) as exc:
         click.echo(f"lpbench: error: {exc}", err=True)
         sys.exit(EXIT_USAGE)
-    except KeyboardInterrupt:
-        click.echo("lpbench: interrupted; stored trials are kept (use --resume)", err=True)
-        sys.exit(130)
+    except StoreWriteError as exc:
+        click.echo(f"lpbench: error: {exc}; the trials stored before it are kept", err=True)
+        sys.exit(1)

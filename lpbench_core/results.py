@@ -2,17 +2,19 @@
 
 Each trial is written in one transaction (its row, metric values, trace columns and plans), so an
 interrupted run never leaves half a trial. Trace columns are stored as raw little-endian float64 arrays.
-Read it back with :func:`open`, which gives pandas DataFrames.
+Read it back with :func:`open`, which gives pandas DataFrames. Every connection, for reading or for
+writing, first checks the file (:mod:`lpbench_core.store_file`).
 """
 
 from __future__ import annotations
 
 import json
 import sqlite3
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path as FsPath
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
@@ -22,60 +24,14 @@ from .geometry import Path, Pose2D
 from .outcome import Outcome, TrialOutcome
 from .provenance import machine_info, package_versions
 from .scenario import Scenario
+from .store_file import DB_NAME, StoreWriteError, open_for_reading, open_for_writing
+from .store_lock import WriterLock
+from .store_owner import Claim, Owner, admit, recorded_owner
 from .trace import PlanRecord, Trace
 
-DB_NAME = "results.db"
 REPORT_NAME = "report.html"
 """The HTML report of the folder's trials (``lpbench report``), beside its results."""
-SCHEMA_VERSION = 1
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS info (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS trials (
-    id INTEGER PRIMARY KEY,
-    key TEXT UNIQUE NOT NULL,
-    campaign TEXT NOT NULL,
-    cell TEXT NOT NULL,
-    trial_index INTEGER NOT NULL,
-    world TEXT NOT NULL,
-    variant TEXT NOT NULL,
-    task TEXT,
-    planner TEXT NOT NULL,
-    planner_plugin TEXT NOT NULL,
-    params TEXT NOT NULL,
-    seed INTEGER NOT NULL,
-    outcome TEXT NOT NULL,
-    message TEXT NOT NULL,
-    sim_time_s REAL NOT NULL,
-    wall_time_s REAL NOT NULL,
-    scenario TEXT NOT NULL,
-    versions TEXT NOT NULL,
-    machine TEXT NOT NULL,
-    meta TEXT NOT NULL,
-    created TEXT NOT NULL
-);
-CREATE TABLE IF NOT EXISTS metrics (
-    trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,
-    name TEXT NOT NULL,
-    value REAL,
-    PRIMARY KEY (trial_id, name)
-);
-CREATE TABLE IF NOT EXISTS trace_columns (
-    trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,
-    part TEXT NOT NULL,
-    name TEXT NOT NULL,
-    data BLOB NOT NULL,
-    PRIMARY KEY (trial_id, part, name)
-);
-CREATE TABLE IF NOT EXISTS plans (
-    trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,
-    idx INTEGER NOT NULL,
-    t REAL NOT NULL,
-    planning_time_s REAL NOT NULL,
-    reason TEXT NOT NULL,
-    poses BLOB NOT NULL,
-    PRIMARY KEY (trial_id, idx)
-);
-"""
+
 
 @dataclass(frozen=True)
 class TrialRecord:
@@ -105,23 +61,32 @@ def _array(blob: bytes) -> np.ndarray:
 
 
 class ResultsStore:
-    """Writes trials into ``results.db``; safe to reopen and append to (resume)."""
+    """Writes trials into ``results.db``; safe to reopen and append to (resume). One process at a time
+    holds a store open for writing (``results.lock``, :mod:`lpbench_core.store_lock`); what it holds is
+    checked on opening (:mod:`lpbench_core.store_file`) and belongs to one owner (:mod:`lpbench_core.store_owner`)."""
 
     def __init__(self, path: FsPath | str) -> None:
         path = FsPath(path)
         if path.is_dir() or path.suffix != ".db":
             path = path / DB_NAME
-        path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"cannot create {path.parent}: {exc.strerror or exc}") from None
         self.path = path
-        self.conn = sqlite3.connect(path, timeout=30.0)
-        self.conn.execute("PRAGMA foreign_keys = ON")
-        self.conn.execute("PRAGMA journal_mode = WAL")
-        with self.conn:
-            self.conn.executescript(SCHEMA)
-            self.conn.execute("INSERT OR IGNORE INTO info VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+        self._lock = WriterLock(path.with_suffix(".lock"))
+        self._lock.acquire()
+        try:
+            self.conn = open_for_writing(path)
+        except BaseException:
+            self._lock.release()
+            raise
 
     def close(self) -> None:
-        self.conn.close()
+        try:
+            self.conn.close()
+        finally:
+            self._lock.release()
 
     def __enter__(self) -> ResultsStore:
         return self
@@ -129,18 +94,49 @@ class ResultsStore:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    @contextmanager
+    def _writing(self, what: str) -> Iterator[sqlite3.Connection]:
+        """One transaction; a write the database refuses (disk full, I/O error) is a :class:`StoreWriteError`."""
+        try:
+            with self.conn:
+                yield self.conn
+        except sqlite3.OperationalError as exc:
+            raise StoreWriteError(f"cannot store {what} in {self.path}: {exc}") from None
+
     def set_info(self, key: str, value: Any) -> None:
-        with self.conn:
-            self.conn.execute("INSERT OR REPLACE INTO info VALUES (?, ?)", (key, json.dumps(value)))
+        with self._writing(f"the {key} information") as conn:
+            conn.execute("INSERT OR REPLACE INTO info VALUES (?, ?)", (key, json.dumps(value)))
 
     def keys(self) -> set[str]:
         return {row[0] for row in self.conn.execute("SELECT key FROM trials")}
 
+    def owner(self) -> Owner | None:
+        """Whose trials the store holds; ``None`` for a new store."""
+        info = dict(self.conn.execute("SELECT key, value FROM info"))
+        try:
+            return recorded_owner(info, bool(self.keys()))
+        except (ValueError, KeyError, TypeError):
+            raise UserError(f"{self.path}: damaged (its owner record cannot be read)") from None
+
+    def admit(self, claim: Claim, *, extend: bool = False) -> None:
+        """Refuse ``claim`` when the store holds another owner's trials (:func:`store_owner.admit`);
+        nothing is written: :meth:`set_owner` records the owner once the writer has checked the rest."""
+        try:
+            rows = self.conn.execute("SELECT key, scenario FROM trials ORDER BY cell, trial_index")
+            stored = {key: json.loads(text) for key, text in rows}
+        except ValueError:
+            raise UserError(f"{self.path}: damaged (a stored scenario cannot be read)") from None
+        admit(str(self.path), self.owner(), stored, claim, extend)
+
+    def set_owner(self, owner: Owner) -> None:
+        with self._writing("the owner record") as conn:
+            conn.execute("INSERT OR REPLACE INTO info VALUES ('owner', ?)", (owner.to_json(),))
+
     def add(self, record: TrialRecord) -> int:
         """Store one trial, all or nothing. A key already stored is an error (nothing is overwritten)."""
         trace, sc = record.trace, record.scenario
-        with self.conn:
-            cur = self.conn.execute(
+        with self._writing(f"trial {record.key}") as conn:
+            cur = conn.execute(
                 "INSERT INTO trials (key, campaign, cell, trial_index, world, variant, task, planner, "
                 "planner_plugin, params, seed, outcome, message, sim_time_s, wall_time_s, scenario, versions, "
                 "machine, meta, created) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -154,17 +150,17 @@ class ResultsStore:
                 ),
             )
             trial_id = int(cur.lastrowid)
-            self.conn.executemany(
+            conn.executemany(
                 "INSERT INTO metrics VALUES (?, ?, ?)",
                 [(trial_id, name, None if np.isnan(v) else float(v)) for name, v in record.metrics.items()],
             )
             columns = [("samples", n, a) for n, a in trace.samples.items()] + [
                 ("cycles", n, a) for n, a in trace.cycles.items()
             ]
-            self.conn.executemany(
+            conn.executemany(
                 "INSERT INTO trace_columns VALUES (?, ?, ?, ?)", [(trial_id, p, n, _blob(a)) for p, n, a in columns]
             )
-            self.conn.executemany(
+            conn.executemany(
                 "INSERT INTO plans VALUES (?, ?, ?, ?, ?, ?)",
                 [(trial_id, i, p.t, p.planning_time_s, p.reason, _blob(p.path.poses)) for i, p in enumerate(trace.plans)],
             )
@@ -190,7 +186,7 @@ class Results:
 
     def __init__(self, path: FsPath) -> None:
         self.path = path
-        self.conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        self.conn = open_for_reading(path)
 
     def close(self) -> None:
         self.conn.close()
@@ -273,9 +269,4 @@ def open(path: FsPath | str) -> Results:  # noqa: A001 - the store's public entr
         path = path / DB_NAME
     if not path.is_file():
         raise UserError(f"no results at {path}")
-    try:
-        results = Results(path)
-        results.conn.execute("SELECT 1 FROM trials LIMIT 1")
-    except sqlite3.DatabaseError as exc:
-        raise UserError(f"{path}: not an lpbench results file ({exc})") from None
-    return results
+    return Results(path)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +14,7 @@ import pandas as pd
 import plotly.graph_objects as go
 
 from lpbench_core import results as results_store
-from lpbench_core.errors import UnknownComponentError
+from lpbench_core.errors import UnknownComponentError, UserError
 from lpbench_core.outcome import Outcome
 from lpbench_core.registry import Registry
 from lpbench_core.results import REPORT_NAME, Results
@@ -138,9 +140,25 @@ def build_report(folder: Path, registry: Registry | None = None, out: Path | Non
     target = Path(out) if out is not None else folder / REPORT_NAME
     with results_store.open(folder) as stored:
         page = render.render(_context(stored, registry, folder))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(page, encoding="utf-8")
+    _write_whole(target, page)
     return target
+
+
+def _write_whole(target: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``target`` and rename it over ``target``: a write that
+    fails (disk full, a folder that cannot be written) leaves the report there was, or none, never part of one."""
+    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with temporary.open("w", encoding="utf-8") as file:
+            file.write(text)
+            file.flush()
+            os.fsync(file.fileno())
+        os.replace(temporary, target)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+        raise UserError(f"cannot write {target}: {exc.strerror or exc}") from None
 
 
 def _where(wide: pd.DataFrame) -> dict[str, str]:
