@@ -34,6 +34,16 @@ def drive_heading(start: FloatArray, end: FloatArray, reverse: bool = False) -> 
     return float(wrap_angle(heading + math.pi)) if reverse else heading
 
 
+def headed(points: FloatArray, first: float, last: float) -> FloatArray:
+    """States (K, 3) along a polyline (K, 2) driven forwards: the first with heading ``first``, the last with
+    ``last`` (rad), each one between facing along the segment that leaves it."""
+    states = np.column_stack([points, np.zeros(len(points))])
+    for k in range(1, len(states) - 1):
+        states[k, 2] = drive_heading(states[k], states[k + 1])
+    states[0, 2], states[-1, 2] = first, last
+    return states
+
+
 def turn_drive_turn(start: FloatArray, end: FloatArray, step: float, angle_step: float,
                     reverse: bool = False) -> FloatArray:
     """Poses (K, 3) along the diff-drive motion from ``start`` to ``end`` (x, y, yaw), driving forwards or
@@ -74,6 +84,19 @@ class TurnDriveTurn(ob.MotionValidator):
         free = free or self.free
         return next((r for r in self.directions if free(turn_drive_turn(start, end, self.step, self.angle_step, r))),
                     None)
+
+    def blocked(self, states: FloatArray) -> list[tuple[int, int]]:
+        """Runs of consecutive motions between the states (N, 3) that are not free, each as the indices
+        ``(a, b)`` of the states it runs from and to."""
+        runs: list[tuple[int, int]] = []
+        for k, (a, b) in enumerate(zip(states[:-1], states[1:])):
+            if self.reverse(a, b) is not None:
+                continue
+            if runs and runs[-1][1] == k:
+                runs[-1] = (runs[-1][0], k + 1)
+            else:
+                runs.append((k, k + 1))
+        return runs
 
     def shortcut(self, states: FloatArray, free: PosesCheck | None = None) -> FloatArray:
         """The states (N, 3) with every state skipped that a free motion (by ``free``, else the validator's

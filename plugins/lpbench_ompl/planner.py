@@ -1,23 +1,37 @@
-"""The OMPL global planner: sampling-based planning of the robot's footprint on the known map.
+"""The OMPL global planner: paths of the robot's footprint on the known map, as a diff drive drives them.
 
-Plans on SE(2) (or a Reeds-Shepp / Dubins car space) over the map's bounds. A state is valid when the
-footprint, grown by the safety margin, overlaps nothing on the map (:mod:`lpbench_ompl.collision`). On
-SE(2) a motion between two states is by default checked as a differential drive makes it
-(:mod:`lpbench_ompl.motion`: turn on the spot, drive straight, turn), and the path's headings are the
-directions of travel; ``motion_model: holonomic`` keeps OMPL's own SE(2) interpolation, where the
-footprint may slide sideways. The solution is optionally simplified (diff drive: by vertex shortcuts
-checked as diff-drive motions, then corner cuts that keep ``smoothing_margin`` off obstacles; holonomic:
-by OMPL's simplifier), then resampled every ``waypoint_spacing`` metres; its first pose is the start and
-its last the goal. A diff drive drives forwards; only when no forward path is found is one searched that
-may drive straight stretches backwards (``allow_reversing``), so a path reverses only where it must. A
-start with no room to turn on the spot fails at once, so that the runner can back the robot up first.
+A pose is free when the footprint, grown by the safety margin, overlaps nothing on the map
+(:mod:`lpbench_ompl.collision`). On SE(2) a motion between two poses is by default checked as a
+differential drive makes it (:mod:`lpbench_ompl.motion`: turn on the spot, drive straight, turn), and
+the path's headings are the directions of travel.
 
-Reproducibility: each plan seeds OMPL's random generators before creating any planner object, so one
-seed gives one path in any process. Planners that stop at their first solution (RRTConnect, RRT, the
-KPIECE family) or after a fixed number of samples (FMT, BFMT) are reproducible as they stand. The
-optimising ones would refine until the time limit, so those that report their best cost (the RRT* family,
-BIT*, AORRTC) stop ``refine_iterations`` iterations after their first solution instead, unless
-``time_limit`` strikes first. PRM and PRM* grow their roadmap in a second thread and switch between
+With ``route: grid`` (the default, diff drive only) the path follows the route of
+:mod:`lpbench_ompl.route`: Dijkstra's search over the map's distance transform under nav2's inflation
+cost, then straightened under the same cost, so that it runs through the middle of doors and passages,
+away from walls, the way round obstacles that is shortest in that cost; its corners are rounded into
+arcs where the footprint drives them free (:mod:`lpbench_ompl.corners`). Each stretch of the route that
+the grown footprint cannot drive (a turn on the spot with no room for it, say) is replaced by OMPL's
+search between the route's states at its ends: first within :data:`WINDOW_MARGIN` of the stretch for
+:data:`WINDOW_ITERATIONS` iterations, then over the whole map; its solution's vertices are shortcut
+where free. No route means no path: the route's cells leave room for the grown footprint's inscribed
+circle wherever it can be.
+
+With ``route: none``, or off the diff drive (``motion_model: holonomic``, where the footprint may slide
+sideways as OMPL's SE(2) interpolates, or a Reeds-Shepp / Dubins car space), OMPL plans the whole path
+and it is optionally simplified (diff drive: vertex shortcuts, then corner cuts that keep
+``smoothing_margin`` off obstacles; otherwise OMPL's simplifier). Paths are resampled every
+``waypoint_spacing`` metres; the first pose is the start and the last the goal. A diff drive drives
+forwards; only where no forward path is found is one searched that may drive straight stretches backwards
+(``allow_reversing``), so a path reverses only where it must. A start with no room to turn on the spot
+fails at once, so that the runner can back the robot up first.
+
+Reproducibility: the route is a deterministic function of the map, the start and the goal. Each OMPL
+search seeds OMPL's random generators before creating any planner object, so one seed gives one path in
+any process; the window searches stop on an iteration count. Planners that stop at their first solution
+(RRTConnect, RRT, the KPIECE family) or after a fixed number of samples (FMT, BFMT) are reproducible as
+they stand. The optimising ones would refine until the time limit, so those that report their best cost
+(the RRT* family, BIT*, AORRTC) stop ``refine_iterations`` iterations after their first solution instead,
+unless ``time_limit`` strikes first. PRM and PRM* grow their roadmap in a second thread and switch between
 growing and expanding on timers, so their paths vary from run to run.
 """
 
@@ -26,7 +40,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from ompl import base as ob
@@ -34,15 +48,21 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from lpbench_core.errors import PlanningFailed, UserError
-from lpbench_core.geometry import Footprint, Path, Pose2D
+from lpbench_core.geometry import FloatArray, Footprint, Path, Pose2D, wrap_angle
 from lpbench_core.maps import KnownMap
 from lpbench_core.names import unknown_name_message
 
 from .collision import Body, CollisionWorld, PoseChecker, inflate
+from .corners import rounded
+from .motion import TurnDriveTurn, headed
 from .objectives import OBJECTIVES, make_objective
-from .motion import TurnDriveTurn
 from .paths import poses_of, resample
+from .route import Inflation, route, route_costs
 
+Bounds = tuple[float, float, float, float]
+"""x_min, y_min, x_max, y_max (m) of a search."""
+
+ROUTES = ("grid", "none")
 STATE_SPACES = ("se2", "reeds_shepp", "dubins")
 MOTION_MODELS = ("diff_drive", "holonomic")
 PLANNERS = tuple(
@@ -61,11 +81,21 @@ this fraction of the endpoint's clearance, so the robot can still leave or reach
 CORNER_CUTS = 200
 """Corner cuts a diff-drive path's simplification tries (OMPL's shortcutPath tries one per state)."""
 
+WINDOW_MARGIN = 2.0
+"""Margin (m) around a stretch of the route that the footprint cannot drive, within which OMPL first
+searches for a way round it."""
+WINDOW_ITERATIONS = 1000
+"""Iterations OMPL's search in that window may take before the whole map is searched."""
+
 
 @dataclass(frozen=True)
 class Settings:
     """The planner's parameters (see the component's defaults); lengths in m, times in s."""
 
+    route: str
+    inflation_radius: float
+    cost_scaling_factor: float
+    cost_travel_multiplier: float
     planner: str
     time_limit: float
     refine_iterations: int
@@ -87,6 +117,7 @@ class Settings:
         """Check and type the parameters; a bad value is a :class:`UserError` naming it."""
         settings = cls(**{name: params[name] for name in cls.__dataclass_fields__})
         for what, value, choices in (
+            ("route", settings.route, ROUTES),
             ("OMPL planner", settings.planner, PLANNERS),
             ("OMPL objective", settings.objective, OBJECTIVES),
             ("OMPL state space", settings.state_space, STATE_SPACES),
@@ -97,18 +128,19 @@ class Settings:
         for name in ("time_limit", "waypoint_spacing", "turning_radius", "collision_check_resolution"):
             if not getattr(settings, name) > 0.0:
                 raise UserError(f"ompl: {name} must be positive, got {getattr(settings, name)}")
-        for name in ("refine_iterations", "safety_margin", "smoothing_margin", "clearance_weight"):
+        for name in ("refine_iterations", "safety_margin", "smoothing_margin", "clearance_weight", "inflation_radius",
+                     "cost_scaling_factor", "cost_travel_multiplier"):
             if not getattr(settings, name) >= 0:
                 raise UserError(f"ompl: {name} must not be negative, got {getattr(settings, name)}")
         return settings
 
 
-class RefinementBudget:
-    """A termination callback for an optimising planner: true once the planner has spent ``limit``
-    evaluations of it (one per iteration) improving its first solution."""
+class IterationBudget:
+    """A termination callback: true once a planner has spent ``limit`` iterations (it calls this once per
+    iteration) since ``started()`` first held."""
 
-    def __init__(self, planner: ob.Planner, objective: ob.OptimizationObjective, limit: int) -> None:
-        self.planner, self.objective, self.limit = planner, objective, limit
+    def __init__(self, limit: int, started: Callable[[], bool] = lambda: True) -> None:
+        self.limit, self.started = limit, started
         self.spent = 0
 
     @property
@@ -116,9 +148,21 @@ class RefinementBudget:
         return self.spent >= self.limit
 
     def __call__(self) -> bool:
-        if self.spent or self.objective.isFinite(self.planner.bestCost()):
+        if self.spent or self.started():
             self.spent += 1
         return self.exhausted
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One plan's collision world and bodies: the footprint as it is, grown by the plan's safety margin,
+    and grown by at least the smoothing margin (where corner cuts may take the path)."""
+
+    world: CollisionWorld
+    footprint: Body
+    grown: Body
+    wide: Body
+    seed: int
 
 
 def ompl_seed(seed: int) -> int:
@@ -140,8 +184,9 @@ class OmplPlanner:
         self._diagnostics: dict[str, float | str] = {}
 
     def diagnostics(self) -> dict[str, float | str]:
-        """The last plan: ``planning_time_s`` (wall time of :meth:`plan`), ``solve_time_s`` (OMPL's search),
-        ``status``, ``path_length`` (m, NaN on failure) and the ``safety_margin`` (m) it used."""
+        """The last plan: ``planning_time_s`` (wall time of :meth:`plan`), ``route_time_s`` (the route's
+        search and straightening, with ``route: grid``), ``solve_time_s`` (OMPL's searches), ``status``,
+        ``path_length`` (m, NaN on failure) and the ``safety_margin`` (m) it used."""
         return dict(self._diagnostics)
 
     def world(self, known_map: KnownMap) -> CollisionWorld:
@@ -189,24 +234,28 @@ class OmplPlanner:
         )
         margin = min(s.safety_margin, ENDPOINT_MARGIN_FRACTION * clearance)
         self._diagnostics["safety_margin"] = margin
-        grown = Body(inflate(self.footprint.vertices, margin))
-        wide = Body(inflate(self.footprint.vertices, max(margin, s.smoothing_margin)))
-
-        space = self._space(known_map.bounds)
+        problem = Problem(world, footprint, Body(inflate(self.footprint.vertices, margin)),
+                          Body(inflate(self.footprint.vertices, max(margin, s.smoothing_margin))), seed)
+        ends = start.as_array(), goal.as_array()
         if not self.diff_drive:
-            return self._search(space, world, footprint, grown, wide, start, goal, seed, reversing=False)
-        if not self._can_turn(world, grown, start):
+            setup, _ = self._solve(problem, known_map.bounds, *ends, reversing=False)
+            if s.simplify:
+                setup.simplifySolution()
+            solution = setup.getSolutionPath()
+            solution.interpolate()
+            return Path(resample(poses_of(solution), s.waypoint_spacing))
+        if not self._can_turn(world, problem.grown, start):
             raise self._fail("invalid start", f"start {_describe(start)} has no room to turn on the spot "
                                               f"(a diff drive leaves it turning): back up first")
-        try:
-            return self._search(space, world, footprint, grown, wide, start, goal, seed, reversing=False)
-        except PlanningFailed:
-            if not s.allow_reversing:
-                raise
-        # No forward path leaves the start: one that backs out of it may.
-        path = self._search(space, world, footprint, grown, wide, start, goal, seed, reversing=True)
-        self._diagnostics["status"] = f"{self._diagnostics['status']} (reversing)"
-        return path
+        if s.route == "grid":
+            states, motions = self._along_route(problem, known_map.bounds, start, goal)
+        else:
+            states, motions = self._search(problem, known_map.bounds, *ends)
+            if s.simplify:
+                cuts = np.random.default_rng(seed)
+                states = motions.cut_corners(motions.shortcut(states), PoseChecker(world, problem.wide).all_free,
+                                             cuts, CORNER_CUTS)
+        return motions.path(motions.align_headings(states), s.waypoint_spacing)
 
     def _can_turn(self, world: CollisionWorld, body: Body, pose: Pose2D) -> bool:
         """Whether the footprint can turn by :data:`TURN_CHECK` either way at ``pose``."""
@@ -215,25 +264,90 @@ class OmplPlanner:
             not any(world.collides(body.at(pose.x, pose.y, pose.yaw + sign * a)) for a in steps) for sign in (1, -1)
         )
 
-    def _search(self, space: ob.SE2StateSpace, world: CollisionWorld, footprint: Body, grown: Body, wide: Body,
-                start: Pose2D, goal: Pose2D, seed: int, reversing: bool) -> Path:
+    def _along_route(self, problem: Problem, bounds: Bounds, start: Pose2D,
+                     goal: Pose2D) -> tuple[FloatArray, TurnDriveTurn]:
+        """States (N, 3) along the route (:mod:`lpbench_ompl.route`), its corners rounded where that is free
+        and pays (:mod:`lpbench_ompl.corners`), each run of its motions that is not free for the grown
+        footprint replaced by OMPL's search between the states it joins (first within
+        :data:`WINDOW_MARGIN` of them for :data:`WINDOW_ITERATIONS` iterations, then over the whole map),
+        and the motions that drive them."""
         s = self.settings
+        started = time.perf_counter()
+        grid = problem.world.clearance
+        cells, cost = route_costs(grid, self.inflation, Footprint(problem.grown.vertices))
+        vertices = route(grid, cells, cost, start, goal)
+        if vertices is None:
+            raise self._fail("no route", f"no way from start {_describe(start)} to goal {_describe(goal)} on the "
+                                         f"map leaves room for the footprint's inscribed circle")
+        si = ob.SpaceInformation(self._space(bounds))
+        motions = self._motions(si, problem, reversing=False)
+        states = rounded(headed(vertices, start.yaw, goal.yaw), cost, lambda a, b: motions.reverse(a, b) is not None)
+        self._diagnostics["route_time_s"] = time.perf_counter() - started
+        runs = motions.blocked(states)
+        reversing = False
+        for a, b in reversed(runs):  # from the goal back, so that earlier indices stay
+            piece, reversed_piece = self._piece(problem, bounds, states, a, b)
+            reversing |= reversed_piece
+            states = np.vstack([states[:a], piece, states[b + 1:]])
+        stretches = f" with {len(runs)} stretch{'es' if len(runs) > 1 else ''} by {s.planner}" if runs else ""
+        self._diagnostics["status"] = f"route{stretches}" + (" (reversing)" if reversing else "")
+        return states, self._motions(si, problem, reversing) if reversing else motions
+
+    def _piece(self, problem: Problem, bounds: Bounds, states: FloatArray, a: int, b: int) -> tuple[FloatArray, bool]:
+        """OMPL's path (M, 3) from ``states[a]`` to ``states[b]``, its vertices shortcut where free, and
+        whether it may drive backwards."""
+        low = np.maximum(states[a:b + 1, :2].min(axis=0) - WINDOW_MARGIN, bounds[:2])
+        high = np.minimum(states[a:b + 1, :2].max(axis=0) + WINDOW_MARGIN, bounds[2:])
+        try:
+            piece, motions = self._search(problem, (*low, *high), states[a], states[b], WINDOW_ITERATIONS)
+        except PlanningFailed:
+            piece, motions = self._search(problem, bounds, states[a], states[b])
+        return (motions.shortcut(piece) if self.settings.simplify else piece), len(motions.directions) > 1
+
+    def _search(self, problem: Problem, bounds: Bounds, start: FloatArray, goal: FloatArray,
+                iterations: int = 0) -> tuple[FloatArray, TurnDriveTurn]:
+        """OMPL's diff-drive path (N, 3) from ``start`` to ``goal`` (x, y, yaw) over ``bounds``, and the
+        motions that drive it: forwards, or, where no forward path is found and ``allow_reversing`` is set,
+        one that may drive straight stretches backwards."""
+        try:
+            setup, motions = self._solve(problem, bounds, start, goal, False, iterations)
+        except PlanningFailed:
+            if not self.settings.allow_reversing:
+                raise
+            # No forward path leaves the start: one that backs out of it may.
+            setup, motions = self._solve(problem, bounds, start, goal, True, iterations)
+            self._diagnostics["status"] = f"{self._diagnostics['status']} (reversing)"
+        return poses_of(setup.getSolutionPath()), motions
+
+    def _motions(self, si: ob.SpaceInformation, problem: Problem, reversing: bool) -> TurnDriveTurn:
+        """The diff-drive motions of the grown footprint, as a motion validator on ``si``."""
+        radius = Footprint(problem.grown.vertices).circumscribed_radius
+        check = PoseChecker(problem.world, problem.grown)
+        return TurnDriveTurn(si, check.all_free, self.settings.collision_check_resolution, radius, reversing)
+
+    def _solve(self, problem: Problem, bounds: Bounds, start: FloatArray, goal: FloatArray, reversing: bool,
+               iterations: int = 0) -> tuple[og.SimpleSetup, TurnDriveTurn | None]:
+        """OMPL's exact solution from ``start`` to ``goal`` (x, y, yaw) over ``bounds``, within
+        ``time_limit`` and, if given, ``iterations``, and the diff-drive motions it was checked with (``None``
+        off the diff drive); :class:`PlanningFailed` when there is none."""
+        s = self.settings
+        space = self._space(bounds)
         # Seed first: OMPL hands each random generator a seed when the generator is created. Re-seeding
         # logs an error about it although it takes effect, hence the silence around it.
         ou.setLogLevel(ou.LOG_NONE)
-        ou.RNG.setSeed(ompl_seed(seed))
+        ou.RNG.setSeed(ompl_seed(problem.seed))
         ou.setLogLevel(ou.LOG_INFO if s.verbose else ou.LOG_NONE)
         setup = og.SimpleSetup(space)
         si = setup.getSpaceInformation()
-        check = PoseChecker(world, grown)
+        check = PoseChecker(problem.world, problem.grown)
         setup.setStateValidityChecker(lambda state: check(state.getX(), state.getY(), state.getYaw()))
         si.setStateValidityCheckingResolution(s.collision_check_resolution / space.getMaximumExtent())
         motions = None
         if self.diff_drive:
-            radius = Footprint(grown.vertices).circumscribed_radius
-            motions = TurnDriveTurn(si, check.all_free, s.collision_check_resolution, radius, reversing)
+            motions = self._motions(si, problem, reversing)
             si.setMotionValidator(motions)
         setup.setStartAndGoalStates(self._state(space, start), self._state(space, goal))
+        footprint, world = problem.footprint, problem.world
         objective = make_objective(
             s.objective,
             si,
@@ -244,36 +358,33 @@ class OmplPlanner:
         planner = getattr(og, s.planner)(si)
         setup.setPlanner(planner)
 
-        deadline = ob.timedPlannerTerminationCondition(s.time_limit)
+        stop = ob.timedPlannerTerminationCondition(s.time_limit)
+        if iterations:
+            stop = ob.plannerOrTerminationCondition(stop, ob.PlannerTerminationCondition(IterationBudget(iterations)))
         if hasattr(planner, "bestCost") and s.refine_iterations:
-            budget = RefinementBudget(planner, objective, s.refine_iterations)
-            status = setup.solve(ob.plannerOrTerminationCondition(deadline, ob.PlannerTerminationCondition(budget)))
-        else:
-            status = setup.solve(deadline)
-        self._diagnostics["solve_time_s"] = setup.getLastPlanComputationTime()
+            refined = IterationBudget(s.refine_iterations, lambda: objective.isFinite(planner.bestCost()))
+            stop = ob.plannerOrTerminationCondition(stop, ob.PlannerTerminationCondition(refined))
+        status = setup.solve(stop)
+        self._diagnostics["solve_time_s"] += setup.getLastPlanComputationTime()
         if not setup.haveExactSolutionPath():
-            raise self._fail(str(status), f"no path found within {s.time_limit:g} s by {s.planner}")
+            limit = f"{s.time_limit:g} s" + (f" or {iterations} iterations" if iterations else "")
+            raise self._fail(str(status), f"no path found within {limit} by {s.planner}")
         self._diagnostics["status"] = str(status)
-        if motions is not None:
-            states = poses_of(setup.getSolutionPath())
-            if s.simplify:
-                states = motions.shortcut(states)
-                cuts = np.random.default_rng(seed)
-                states = motions.cut_corners(states, PoseChecker(world, wide).all_free, cuts, CORNER_CUTS)
-            return motions.path(motions.align_headings(states), s.waypoint_spacing)
-        if s.simplify:
-            setup.simplifySolution()
-        solution = setup.getSolutionPath()
-        solution.interpolate()
-        return Path(resample(poses_of(solution), s.waypoint_spacing))
+        return setup, motions
 
     @property
     def diff_drive(self) -> bool:
         """Whether motions are checked as a differential drive moves (the SE(2) space only)."""
         return self.settings.state_space == "se2" and self.settings.motion_model == "diff_drive"
 
-    def _space(self, bounds: tuple[float, float, float, float]) -> ob.SE2StateSpace:
-        """The state space of the settings over the map's bounds (m)."""
+    @property
+    def inflation(self) -> Inflation:
+        """How the route's cost grows near obstacles, from the settings."""
+        s = self.settings
+        return Inflation(s.inflation_radius, s.cost_scaling_factor, s.cost_travel_multiplier)
+
+    def _space(self, bounds: Bounds) -> ob.SE2StateSpace:
+        """The state space of the settings over ``bounds`` (m)."""
         s = self.settings
         if s.state_space == "reeds_shepp":
             space = ob.ReedsSheppStateSpace(s.turning_radius)
@@ -291,9 +402,10 @@ class OmplPlanner:
         return space
 
     @staticmethod
-    def _state(space: ob.SE2StateSpace, pose: Pose2D) -> ob.State:
+    def _state(space: ob.SE2StateSpace, pose: FloatArray) -> ob.State:
+        """The state of an (x, y, yaw) pose, its yaw in [-pi, pi) as OMPL's bounds take it."""
         state = space.allocState()
-        state.setX(pose.x)
-        state.setY(pose.y)
-        state.setYaw(pose.yaw)
+        state.setX(float(pose[0]))
+        state.setY(float(pose[1]))
+        state.setYaw(float(wrap_angle(pose[2])))
         return state

@@ -10,13 +10,17 @@ from lpbench_core.interfaces import GlobalPlanner
 from lpbench_core.robot import RobotModel
 
 DEFAULTS: Mapping[str, Any] = {
-    "planner": "RRTConnect",  # any OMPL geometric planner: RRTConnect, RRTstar, PRMstar, BITstar, ...
-    "time_limit": 5.0,  # s, wall-clock cap on the search
+    "route": "grid",  # diff drive: the cheapest route on the map's distance transform, OMPL only where the footprint cannot drive it; or "none": OMPL all the way
+    "inflation_radius": 1.2,  # m from obstacles (to the robot's centre) within which the route's cost grows, as nav2's inflation layer
+    "cost_scaling_factor": 3.0,  # 1/m, how fast that cost falls off with distance (nav2's)
+    "cost_travel_multiplier": 4.0,  # a metre driven touching the margin costs 1 + this, falling off to 1 (Smac 2D's name; NavFn's 0.8 * 252 / 50)
+    "planner": "RRTConnect",  # OMPL geometric planner where the route leaves it a stretch, or all the way: RRTConnect, RRTstar, PRMstar, BITstar, ...
+    "time_limit": 5.0,  # s, wall-clock cap on each OMPL search
     "refine_iterations": 2000,  # iterations an optimising planner improves its first solution (0: until time_limit)
     "objective": "path_length",  # or "path_length_clearance"
     "clearance_weight": 0.25,  # m; with path_length_clearance a metre at clearance c costs 1 + w / c
-    "simplify": True,  # shorten the solution: skip vertices, then cut corners (diff drive); OMPL's simplifier (holonomic)
-    "smoothing_margin": 0.5,  # m the footprint is grown by where simplification cuts a corner inside segments
+    "simplify": True,  # shorten OMPL's solutions: skip vertices (diff drive; all the way, then also cut corners); OMPL's simplifier (holonomic)
+    "smoothing_margin": 0.5,  # m the footprint is grown by where simplification cuts a corner inside segments (route: none)
     "waypoint_spacing": 0.05,  # m between output waypoints
     "safety_margin": 0.25,  # m the footprint is grown by: keeps routes a braking distance off obstacles
     "state_space": "se2",  # or "reeds_shepp", "dubins"
@@ -41,7 +45,8 @@ def lpbench_global_planners() -> list[GlobalPlannerComponent]:
         GlobalPlannerComponent(
             name="ompl",
             factory=make_ompl,
-            description="OMPL sampling-based planners (RRT-Connect, RRT*, PRM*, BIT*, ...) on SE(2) with fcl collision checks",
+            description="the cheapest route on the map's inflated distance transform, OMPL's planners (RRT-Connect, "
+                        "RRT*, BIT*, ...) on SE(2) where the footprint cannot drive it; fcl collision checks",
             defaults=DEFAULTS,
             module="lpbench_ompl.planner",
         )

@@ -1,46 +1,64 @@
-"""Straightening a route over a cost grid: polylines (K, 2) in ``map`` (m) made cheaper by straight segments.
+"""Straightening a route under a cost rate: polylines (K, 2) in ``map`` (m) made cheaper by straight segments.
 
-A segment's cost is its length times the mean cost rate (per metre, ``inf`` where a cell may not be
-entered) of the grid cells under samples :data:`SAMPLES_PER_CELL` to a cell width along it. Where the
-rate grows near obstacles, a straighter segment that passes closer to them is not cheaper, so these
-passes shorten a route without taking it back to the walls, unlike shortcuts that only ask for free space.
+A :data:`Rate` gives the cost per metre driven at points (``inf`` where the robot may not be). A segment's
+cost is its length times the mean rate at samples :data:`SAMPLES_PER_CELL` to a grid cell's width along
+it. Where the rate grows near obstacles, a straighter segment that passes closer to them is not cheaper,
+so these passes shorten a route without taking it back to the walls, unlike shortcuts that ask only for
+free space.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
 from lpbench_core.geometry import FloatArray
 
-from .grid import ClearanceGrid
+Rate = Callable[[FloatArray, FloatArray], FloatArray]
+"""Cost per metre driven (at least 1, ``inf`` where the robot may not be) at each of (N, 2) points, heading
+along the matching one of (N, 2) unit vectors."""
 
-SAMPLES_PER_CELL = 2
+SAMPLES_PER_CELL = 1
 """Samples per cell width along a segment whose cost is measured."""
+GAIN = 1e-3
+"""Least lowering of the cost (m) that moves a vertex: less is the sampling's rounding."""
+SLACK = 1e-3
+"""Relative excess cost up to which a straighter polyline counts as no dearer: it absorbs the sampling's
+rounding, which would otherwise keep vertices that lie on a straight line."""
 
 
-def segment_costs(grid: ClearanceGrid, rate: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
-    """Costs of the straight segments from each of the (N, 2) points ``a`` to the matching one of ``b``."""
-    a, b = np.atleast_2d(a), np.atleast_2d(b)
-    lengths = np.hypot(*(b - a).T)
-    counts = np.maximum(np.ceil(SAMPLES_PER_CELL * lengths / grid.resolution), 1).astype(np.intp)
-    owner = np.repeat(np.arange(len(a)), counts)
-    starts = np.cumsum(counts) - counts
-    f = (np.arange(counts.sum()) - starts[owner] + 0.5) / counts[owner]
-    rates = rate[grid.cells(a[owner] + f[:, None] * (b - a)[owner])]
-    return np.add.reduceat(rates, starts) * lengths / counts
+@dataclass(frozen=True)
+class PathCost:
+    """What a polyline's segments cost under ``rate``, sampled every ``resolution / SAMPLES_PER_CELL`` m."""
+
+    rate: Rate
+    resolution: float
+
+    def segments(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Costs of the segments from each of the (N, 2) points ``a`` to the matching one of ``b``."""
+        a, b = np.atleast_2d(a), np.atleast_2d(b)
+        lengths = np.hypot(*(b - a).T)
+        counts = np.maximum(np.ceil(SAMPLES_PER_CELL * lengths / self.resolution), 1).astype(np.intp)
+        owner = np.repeat(np.arange(len(a)), counts)
+        starts = np.cumsum(counts) - counts
+        f = (np.arange(counts.sum()) - starts[owner] + 0.5) / counts[owner]
+        heading = (b - a) / np.maximum(lengths, 1e-12)[:, None]
+        rates = self.rate(a[owner] + f[:, None] * (b - a)[owner], heading[owner])
+        return np.add.reduceat(rates, starts) * lengths / counts
 
 
-def straightened(grid: ClearanceGrid, rate: FloatArray, route: FloatArray) -> FloatArray:
+def straightened(cost: PathCost, route: FloatArray) -> FloatArray:
     """The vertices (M, 2) of ``route`` (K, 2) kept by straight shortcuts: from each kept vertex on, a far
-    later one whose straight segment costs no more than the route's stretch it replaces, found by
-    doubling the reach while shortcuts pay, then bisecting."""
-    along = np.concatenate([[0.0], np.cumsum(segment_costs(grid, rate, route[:-1], route[1:]))])
+    later one whose straight segment costs no more than the route's stretch it replaces (by :data:`SLACK`),
+    found by doubling the reach while shortcuts pay, then bisecting."""
+    along = np.concatenate([[0.0], np.cumsum(cost.segments(route[:-1], route[1:]))])
 
     def pays(a: int, b: int) -> bool:
-        cost = float(segment_costs(grid, rate, route[a], route[b])[0])
-        return math.isfinite(cost) and cost <= along[b] - along[a]
+        direct = float(cost.segments(route[a], route[b])[0])
+        return math.isfinite(direct) and direct <= (1.0 + SLACK) * (along[b] - along[a])
 
     kept = [0]
     last = len(route) - 1
@@ -60,37 +78,47 @@ def straightened(grid: ClearanceGrid, rate: FloatArray, route: FloatArray) -> Fl
     return route[kept]
 
 
-def relaxed(grid: ClearanceGrid, rate: FloatArray, vertices: FloatArray, largest: float, smallest: float) -> FloatArray:
-    """The polyline (M, 2) with each inner vertex dropped where the segment past it costs no more, else moved
-    while a move lowers the cost of its two segments: a pattern search, towards or away from the middle of
-    its neighbours or across, by a step from ``largest`` m halved each time no move pays, down to ``smallest``
-    m. The ends stay."""
+def lengths(vectors: FloatArray) -> FloatArray:
+    """Lengths of (N, 2) vectors."""
+    return np.hypot(vectors[:, 0], vectors[:, 1])
+
+
+def unit(vectors: FloatArray) -> FloatArray:
+    """(N, 2) vectors scaled to unit length; (1, 0) for those of no length."""
+    norm = lengths(vectors)[:, None]
+    return np.where(norm > 1e-12, vectors / np.maximum(norm, 1e-12), [1.0, 0.0])
+
+
+def relaxed(cost: PathCost, vertices: FloatArray, largest: float, smallest: float) -> FloatArray:
+    """The polyline (M, 2) with its inner vertices dropped where the segment past them costs no more (by
+    :data:`SLACK`), else moved while a move lowers the cost of their two segments: a pattern search, towards
+    or away from the middle of a vertex's neighbours or along either of its segments (at most half way), by
+    a step from ``largest`` m, doubled (up to ``largest``) each time a move pays by :data:`GAIN` and halved
+    each time none does, down to ``smallest`` m. Every other vertex is
+    searched at once (their neighbours stay), alternately. The ends stay."""
     v = np.array(vertices, dtype=float)
     step = np.full(len(v), largest)
-    k = 1
-    while len(v) > 2:
-        if k >= len(v) - 1:
-            if step[1:-1].max() < smallest:
-                break
-            k = 1
-        if step[k] < smallest:
-            k += 1
+    parity = 1
+    while len(v) > 2 and step[1:-1].max() >= smallest:
+        k = np.arange(parity, len(v) - 1, 2)
+        k = k[step[k] >= smallest]
+        parity = 3 - parity
+        if not len(k):
             continue
-        towards = 0.5 * (v[k - 1] + v[k + 1]) - v[k]
-        norm = float(np.hypot(*towards))
-        u = towards / norm if norm > 1e-12 else np.array([1.0, 0.0])
-        moved = v[k] + step[k] * np.array([u, -u, [-u[1], u[0]], [u[1], -u[0]]])
-        near, far = np.repeat(v[k - 1:k], 4, axis=0), np.repeat(v[k + 1:k + 2], 4, axis=0)
-        costs = segment_costs(grid, rate, np.vstack([v[k - 1], v[k], v[k - 1], near, moved]),
-                              np.vstack([v[k], v[k + 1], v[k + 1], moved, far]))
-        now, past, after = costs[0] + costs[1], costs[2], costs[3:7] + costs[7:]
-        if math.isfinite(now) and past <= now:
-            v, step = np.delete(v, k, axis=0), np.delete(step, k)
-            continue
-        better = np.flatnonzero(after < now)
-        if len(better):
-            v[k] = moved[better[0]]
-        else:
-            step[k] /= 2.0
-        k += 1
+        u = unit(0.5 * (v[k - 1] + v[k + 1]) - v[k])
+        back, ahead = (unit(v[k + d] - v[k]) for d in (-1, 1))
+        here = np.stack([v[k], v[k] + step[k, None] * u, v[k] - step[k, None] * u,
+                         v[k] + np.minimum(step[k], 0.5 * lengths(v[k - 1] - v[k]))[:, None] * back,
+                         v[k] + np.minimum(step[k], 0.5 * lengths(v[k + 1] - v[k]))[:, None] * ahead], axis=1)
+        before, after = (np.repeat(v[k + d][:, None], 5, axis=1).reshape(-1, 2) for d in (-1, 1))
+        through = (cost.segments(before, here.reshape(-1, 2)) + cost.segments(here.reshape(-1, 2), after)).reshape(-1, 5)
+        past = cost.segments(v[k - 1], v[k + 1])
+        dropped = np.isfinite(through[:, 0]) & (past <= (1.0 + SLACK) * through[:, 0])
+        best = np.argmin(through[:, 1:], axis=1)
+        gains = through[np.arange(len(k)), 1 + best] < through[:, 0] - GAIN
+        moving = gains & ~dropped
+        v[k[moving]] = here[moving, 1 + best[moving]]
+        step[k[moving]] = np.minimum(2.0 * step[k[moving]], largest)
+        step[k[~gains & ~dropped]] /= 2.0
+        v, step = np.delete(v, k[dropped], axis=0), np.delete(step, k[dropped])
     return v

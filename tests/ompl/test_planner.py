@@ -16,9 +16,10 @@ import pytest
 from lpbench_core.errors import PlanningFailed, UserError
 from lpbench_core.geometry import Path, Pose2D
 from lpbench_core.interfaces import GlobalPlanner
-from lpbench_core.worlds import Obstacle
+from lpbench_core.worlds import Obstacle, parse_world
 from lpbench_ompl.plugin import DEFAULTS, lpbench_global_planners
 
+from . import conftest
 from .conftest import known_map
 from .footprint_check import turn_then_drive, colliding_poses, inside_footprint
 
@@ -53,6 +54,8 @@ def test_the_component_lists_every_parameter_and_builds_a_global_planner(robot):
         ("objective", "length", "choose one of: path_length, path_length_clearance"),
         ("time_limit", 0.0, "time_limit must be positive"),
         ("safety_margin", -0.1, "safety_margin must not be negative"),
+        ("route", "gird", "unknown route 'gird'; did you mean 'grid'"),
+        ("inflation_radius", -1.0, "inflation_radius must not be negative"),
     ],
 )
 def test_bad_parameters_are_user_errors(make_planner, key, value, message):
@@ -60,8 +63,11 @@ def test_bad_parameters_are_user_errors(make_planner, key, value, message):
         make_planner(**{key: value})
 
 
-def test_the_path_runs_from_start_to_goal_clear_of_every_obstacle(make_planner, robot, gap_world):
-    planner = make_planner()
+@pytest.mark.parametrize(("route", "status", "spent"), [("grid", "route", "route_time_s"),
+                                                       ("none", "Exact solution", "solve_time_s")])
+def test_the_path_runs_from_start_to_goal_clear_of_every_obstacle(make_planner, robot, gap_world, route, status,
+                                                                 spent):
+    planner = make_planner(route=route)
     path = plan(planner, gap_world)
     task = gap_world.tasks[0]
     np.testing.assert_allclose(path.poses[0], task.start.as_array(), atol=1e-9)
@@ -71,9 +77,9 @@ def test_the_path_runs_from_start_to_goal_clear_of_every_obstacle(make_planner, 
     assert path.length() > task.start.distance_to(task.goal)  # it has to go round the wall
     assert_collision_free(path, robot.footprint, gap_world.obstacles)
     d = planner.diagnostics()
-    assert d["status"] == "Exact solution"
+    assert d["status"] == status
     assert d["path_length"] == pytest.approx(path.length())
-    assert 0.0 < d["solve_time_s"] <= d["planning_time_s"]
+    assert 0.0 < d[spent] <= d["planning_time_s"]
     assert d["safety_margin"] == DEFAULTS["safety_margin"]
 
 
@@ -99,11 +105,11 @@ def test_car_like_spaces_keep_the_heading_along_the_motion(make_planner, gap_wor
     assert np.median(off) < 0.1
 
 
-def test_the_same_seed_gives_the_same_path_and_another_seed_another(make_planner, gap_world):
-    planner = make_planner()
+def test_with_ompl_all_the_way_the_same_seed_gives_the_same_path_and_another_seed_another(make_planner, gap_world):
+    planner = make_planner(route="none")
     first = plan(planner, gap_world, seed=3)
     np.testing.assert_array_equal(plan(planner, gap_world, seed=3).poses, first.poses)
-    np.testing.assert_array_equal(plan(make_planner(), gap_world, seed=3).poses, first.poses)
+    np.testing.assert_array_equal(plan(make_planner(route="none"), gap_world, seed=3).poses, first.poses)
     assert not np.array_equal(plan(planner, gap_world, seed=4).poses, first.poses)
 
 
@@ -113,28 +119,43 @@ def test_an_optimising_planner_is_reproducible_through_its_iteration_budget(make
     np.testing.assert_array_equal(plan(planner, gap_world, seed=0).poses, first.poses)
 
 
-def test_the_same_seed_gives_the_same_path_in_a_fresh_process(make_planner, gap_world):
+@pytest.mark.parametrize(
+    ("world", "overrides"),
+    [("GAP_WORLD", {}), ("PILLAR_WORLD", {}), ("GAP_WORLD", {"route": "none"})],
+    ids=["route", "route-with-an-ompl-stretch", "ompl-all-the-way"],
+)
+def test_the_same_seed_gives_the_same_path_in_a_fresh_process(make_planner, world, overrides):
     script = textwrap.dedent(
-        """
+        f"""
         import hashlib
         from lpbench_core.robot import load_robot
         from lpbench_core.worlds import parse_world
         from lpbench_ompl.plugin import DEFAULTS, make_ompl
-        from tests.ompl.conftest import GAP_WORLD, known_map
-        world = parse_world(GAP_WORLD)
+        from tests.ompl.conftest import {world}, known_map
+        world = parse_world({world})
         task = world.tasks[0]
-        path = make_ompl(dict(DEFAULTS), load_robot()).plan(task.start, task.goal, known_map(world), 3)
+        path = make_ompl({{**DEFAULTS, **{overrides!r}}}, load_robot()).plan(task.start, task.goal, known_map(world), 3)
         print(hashlib.sha256(path.poses.tobytes()).hexdigest())
         """
     )
     root = pathlib.Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, cwd=root)
-    assert out.stdout.strip() == hashlib.sha256(plan(make_planner(), gap_world, seed=3).poses.tobytes()).hexdigest()
+    here = plan(make_planner(**overrides), parse_world(getattr(conftest, world)), seed=3)
+    assert out.stdout.strip() == hashlib.sha256(here.poses.tobytes()).hexdigest()
     assert out.stderr == ""  # OMPL's console output is silenced
 
 
-def test_a_walled_off_goal_fails_with_the_time_limit_in_the_reason(make_planner, walled_world):
-    planner = make_planner(time_limit=0.3)
+def test_a_walled_off_goal_fails_at_once_for_want_of_a_route(make_planner, walled_world):
+    planner = make_planner()
+    with pytest.raises(PlanningFailed, match=r"no way from start \(2\.00, 2\.50\) to goal \(10\.00, 2\.50\) on the map"):
+        plan(planner, walled_world)
+    assert planner.diagnostics()["status"] == "no route"
+    assert planner.diagnostics()["solve_time_s"] == 0.0  # OMPL is not asked
+    assert math.isnan(planner.diagnostics()["path_length"])
+
+
+def test_with_ompl_all_the_way_a_walled_off_goal_fails_with_the_time_limit_in_the_reason(make_planner, walled_world):
+    planner = make_planner(route="none", time_limit=0.3)
     with pytest.raises(PlanningFailed, match=r"no path found within 0\.3 s by RRTConnect"):
         plan(planner, walled_world)
     assert planner.diagnostics()["status"] in ("Timeout", "Approximate solution")
