@@ -16,6 +16,7 @@ from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Twist
 
 EPSILON = 1e-5  # slack (m/s, rad/s) on the window's upper end, as nav2's iterator allows
+SPEED_SLACK = float(np.finfo(np.float32).eps)  # slack (m²/s², rad/s) of nav2's isValidSpeed comparisons
 
 
 @dataclass(frozen=True)
@@ -50,16 +51,17 @@ class KinematicParameters:
         return kin
 
     def valid_speeds(self, twists: FloatArray) -> np.ndarray:
-        """Which (S, 3) twists [vx, vy, wz] are admissible (nav2's isValidSpeed): not faster than
-        ``max_speed_xy``, not both slower than ``min_speed_xy`` and ``min_speed_theta``, not standing still."""
+        """Which (S, 3) twists [vx, vy, wz] are admissible (nav2's isValidSpeed, with its single-precision
+        slack): not faster than ``max_speed_xy``, not both slower than ``min_speed_xy`` and
+        ``min_speed_theta``, not standing still."""
         vmag_sq = twists[:, 0] ** 2 + twists[:, 1] ** 2
         theta = np.abs(twists[:, 2])
-        too_fast = self.max_speed_xy >= 0 and vmag_sq > self.max_speed_xy**2
+        too_fast = (self.max_speed_xy >= 0) & (vmag_sq > self.max_speed_xy**2 + SPEED_SLACK)
         too_slow = (
             (self.min_speed_xy >= 0)
-            & (vmag_sq < self.min_speed_xy**2)
+            & (vmag_sq + SPEED_SLACK < self.min_speed_xy**2)
             & (self.min_speed_theta >= 0)
-            & (theta < self.min_speed_theta)
+            & (theta + SPEED_SLACK < self.min_speed_theta)
         )
         still = (vmag_sq == 0.0) & (twists[:, 2] == 0.0)
         return ~(too_fast | too_slow | still)
@@ -68,22 +70,29 @@ class KinematicParameters:
 def project_velocity(
     v0: FloatArray | float, accel: float, decel: float, dt: FloatArray | float, target: FloatArray | float
 ):
-    """Velocity after ``dt`` seconds of accelerating from ``v0`` towards ``target`` at the limits (never past it)."""
-    return np.where(np.less(v0, target), np.minimum(target, v0 + accel * dt), np.maximum(target, v0 + decel * dt))
+    """Velocity after ``dt`` seconds of accelerating from ``v0`` towards ``target`` at the limits, never past
+    it (nav2's projectVelocity): ``accel`` below the target, ``decel`` (<= 0) above it. Broadcasts."""
+    gap = np.subtract(target, v0)
+    rate = np.where(gap > 0.0, accel, -decel)
+    return target - np.sign(gap) * np.maximum(np.abs(gap) - rate * dt, 0.0)
 
 
 def axis_samples(
     current: float, lowest: float, highest: float, accel: float, decel: float, dt: float, count: int
 ) -> FloatArray:
     """Evenly spaced velocities reachable on one axis within ``dt`` seconds, ascending (nav2's
-    OneDVelocityIterator): ``count`` values spanning the window, plus exactly 0 where the window crosses it."""
+    OneDVelocityIterator): ``count`` values spanning the window, plus exactly 0 where the window crosses it.
+    Each value is the previous one plus the increment, as the iterator steps, to the last bit."""
     current = min(max(current, lowest), highest)
     v_max = float(project_velocity(current, accel, decel, dt, highest))
     v_min = float(project_velocity(current, accel, decel, dt, lowest))
     if abs(v_max - v_min) < EPSILON:
         return np.array([v_min])
     increment = (v_max - v_min) / (max(2, count) - 1)
-    values = v_min + increment * np.arange(math.floor((v_max + EPSILON - v_min) / increment) + 1)
+    steps = np.full(math.floor((v_max + EPSILON - v_min) / increment) + 2, increment)
+    steps[0] = v_min
+    values = np.add.accumulate(steps)
+    values = values[values <= v_max + EPSILON]
     crossing = np.flatnonzero((values[:-1] < 0.0) & (values[1:] > 0.0))
     return np.insert(values, crossing[:1] + 1, 0.0)
 

@@ -1,8 +1,9 @@
 """The DWB local planner: sample the dynamic window, roll the samples out, let the critics pick one.
 
 Each :meth:`DWBPlanner.compute` builds the local costmap around the robot, prunes the global plan, prepares
-the critics, samples the velocities reachable within one control period, simulates them for ``sim_time``
-and drives the cheapest legal rollout (nav2's DWBLocalPlanner::computeVelocityCommands).
+the critics, samples the velocities the acceleration limits reach within ``sim_time`` (one control period
+with the LimitedAccelGenerator), simulates them for ``sim_time`` and drives the cheapest legal rollout
+(nav2's DWBLocalPlanner::computeVelocityCommands).
 """
 
 from __future__ import annotations

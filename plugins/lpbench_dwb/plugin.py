@@ -6,16 +6,24 @@ exceptions:
 
 - velocity and acceleration limits are the paper's MiR100 (max_vel_x 1.0 m/s, max_vel_theta 1.5 rad/s,
   acc_lim_x 2.0 m/s², acc_lim_theta 2.5 rad/s², decel -2.0 / -2.5) where nav2 defaults to 0;
-- critics and their scales are those of nav2's tutorial configuration, except that ObstacleFootprint
-  (scale 0.02, BaseObstacle's) takes BaseObstacle's place: BaseObstacle checks the cell under the base's
-  centre against the inscribed radius (0.293 m here), so the corners of a 0.90 x 0.586 m base reach
-  0.24 m further and it drives its front into obstacles straight ahead;
-- ``trajectory_generator_name`` defaults to the LimitedAccelGenerator, so every command stays within the
-  acceleration limits over one control period (nav2 defaults to the StandardTrajectoryGenerator);
-- ``trans_stopped_velocity`` is 0.1 m/s (nav2: 0.25): with the limited-acceleration window
-  (|decel_lim_x| * sim_period = 0.1 m/s wide) a stop can only be commanded from below that speed, so
-  RotateToGoal would otherwise demand an unreachable stop near the goal;
-- the local costmap is 5 m square (nav2's tutorial: 3 m), so rollouts at 1 m/s over 1.7 s stay on it.
+- critics and their scales, the granularities and the align critics' forward_point_distance are those of
+  nav2's tutorial configuration (nav2_bringup's nav2_params.yaml), except that ObstacleFootprint takes
+  BaseObstacle's place: BaseObstacle checks the cell under the base's centre against the inscribed radius
+  (0.293 m here), so the corners of a 0.90 x 0.586 m base reach 0.24 m further and it drives its front
+  into obstacles straight ahead. nav2 weights ObstacleFootprint ``resolution * scale`` (BaseObstacle:
+  ``scale``), so its scale 0.4 gives BaseObstacle's weight of 0.02 per unit of cost;
+- ObstacleFootprint also rejects a rollout whose footprint touches an obstacle between costmap cells
+  (an exact FCL test, lpbench_dwb.critics.obstacles);
+- the local costmap is 5 m square (nav2's tutorial: 3 m), so rollouts at 1 m/s over 1.7 s stay on it;
+- the LimitedAccelGenerator's window spans the time since the previous cycle (nav2: the fixed
+  ``sim_period``); the runner's fixed control rate makes the two the same.
+
+As in nav2, the StandardTrajectoryGenerator is the default: the window spans what the limits reach in
+``sim_time`` and each rollout accelerates to its sample, so different speeds end apart. With the
+LimitedAccelGenerator the window is one control period wide (here ±0.1 m/s and ±0.125 rad/s about the
+current twist) and its samples, held for ``sim_time``, end within a few costmap cells of each other: many
+score alike, and nav2 drives the earliest of equal totals, the slowest. Set ``trans_stopped_velocity`` to
+at most ``|decel_lim_x| * sim_period`` with it, or RotateToGoal demands a stop the window cannot reach.
 
 ROS-only settings (transform_tolerance, debug_trajectory_details, publishers, goal checkers) do not exist
 here: lpbench's runner judges goal arrival. What nav2 derives from the controller server, DWB takes from

@@ -1,9 +1,12 @@
 """Choosing the rollout to drive (nav2's DWBLocalPlanner::coreScoringAlgorithm).
 
-Total cost = sum over critics of ``weight * score``; a rollout any critic rejects is discarded; the lowest
-total wins, the earlier sample on ties. Critics with weight 0 are skipped altogether. With short-circuit
-evaluation, deferred (expensive) critics are scored only for rollouts whose cost so far plus the critic's
-cheap lower bound can still beat the best one found, which leaves the choice unchanged.
+Total cost = sum over critics of ``weight * score``, added up in the order of the ``critics`` list as nav2
+accumulates it (so totals equal in exact arithmetic compare as nav2's do); a rollout any critic rejects is
+discarded. The lowest total wins; among equal totals the earliest sample in the sampler's order (nav2
+replaces its best only on a strictly lower total), i.e. the lowest vx, then vy, then wz. Critics with
+weight 0 are skipped altogether. With short-circuit evaluation, deferred (expensive) critics are scored
+only for rollouts whose cost so far plus the critic's cheap lower bound can still beat the best one
+found, which leaves the choice unchanged.
 """
 
 from __future__ import annotations
@@ -47,9 +50,11 @@ class _Ledger:
 
     def add(self, critic: Critic, index: NDArray[np.intp] | slice, rollouts: Rollouts) -> None:
         verdict = critic.score(rollouts)
-        scores = critic.weight * verdict.scores
-        self.weighted[critic.name][index] = scores
-        self.total[index] += scores
+        self.weighted[critic.name][index] = critic.weight * verdict.scores
+        total = np.zeros_like(self.total[index])
+        for weighted in self.weighted.values():  # in list order; a critic not yet scored adds exactly 0
+            total += weighted[index]
+        self.total[index] = total
         positions = np.arange(len(self.total))[index]
         for reason, mask in verdict.rejected.items():
             self.reject(critic, reason, positions[mask])
@@ -59,6 +64,7 @@ class _Ledger:
         self.reasons.append((self.critics.index(critic), reason, np.asarray(index)))
 
     def best(self, considered: NDArray[np.bool_]) -> int | None:
+        """The lowest total among the ``considered`` legal rollouts, the earliest on ties (argmin's first)."""
         usable = considered & ~self.illegal
         return int(np.where(usable, self.total, np.inf).argmin()) if usable.any() else None
 

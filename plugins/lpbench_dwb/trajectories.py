@@ -1,5 +1,5 @@
 """Forward simulation of velocity samples into rollouts (nav2's StandardTrajectoryGenerator and
-LimitedAccelGenerator), vectorised over every sample and step at once.
+LimitedAccelGenerator), vectorised over the samples and their steps, in groups of similar length.
 
 Poses are (x, y, yaw) in ``map`` (m, rad; yaw is not wrapped along a rollout); twists are [vx, vy, wz]
 in ``base_link`` (m/s, rad/s).
@@ -23,6 +23,16 @@ from .kinematics import KinematicParameters, project_velocity
 STANDARD = "dwb_plugins::StandardTrajectoryGenerator"
 LIMITED_ACCEL = "dwb_plugins::LimitedAccelGenerator"
 GENERATORS = (STANDARD, LIMITED_ACCEL)
+GROUPS = 6  # rollouts are integrated in groups of similar length, each group only as long as its longest
+
+
+def _cos_sin(angle: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """cos and sin of ``angle`` (rad) from the tangent of its half, to within 1e-15; on rollout arrays
+    2-3x faster than np.cos and np.sin (numpy 2.4, x86-64), whose float64 versions are not vectorised."""
+    t = np.tan(0.5 * angle)
+    t2 = t * t
+    q = 1.0 / (1.0 + t2)
+    return (1.0 - t2) * q, (t + t) * q
 
 
 @dataclass(frozen=True)
@@ -146,29 +156,52 @@ class TrajectoryGenerator:
         """Simulate each (S, 3) twist from ``start`` (map) with Euler steps, as nav2 does."""
         steps = self.step_counts(twists)
         dt = self.sim_time / steps
-        k = np.arange(1, int(steps.max()) + 1)
+        # coordinate-major, so that each coordinate's row is contiguous; poses is the (S, N, 3) view of it
+        coords = np.empty((3, len(twists), int(steps.max()) + 1 + self.include_last_point))
+        coords[:, :, 0] = np.array([start.x, start.y, start.yaw])[:, None]
+        first = np.empty((len(twists), 3))
+        for group in np.array_split(np.argsort(steps, kind="stable"), min(GROUPS, len(twists))):
+            n = int(steps[group].max())
+            path, first[group] = self._integrate(start, current, twists[group], steps[group], dt[group], n)
+            coords[:, group, 1 : n + 1] = path
+            coords[:, group, n + 1 :] = path[:, :, -1:]  # padding and include_last_point repeat the last pose
+        commands = first if self.ramps and self.limit_vel_cmd_in_traj else twists
+        return Rollouts(commands, coords.transpose(1, 2, 0), steps + 1 + self.include_last_point, dt)
+
+    def _integrate(
+        self, start: Pose2D, current: Twist, twists: FloatArray, steps: NDArray[np.int64], dt: FloatArray, n: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """(3, S, n) x, y, yaw after each of ``n`` Euler steps of ``dt`` (S,) seconds (held from a rollout's
+        ``steps`` on), and the (S, 3) twist of each rollout's first step."""
+        k = np.arange(1, n + 1)
         active = (k <= steps[:, None]) * dt[:, None]  # the step's duration, 0 past the rollout's end
+        sideways = current.vy != 0.0 or bool(twists[:, 1].any())
         if self.ramps:
             kin, elapsed = self.kinematics, k * dt[:, None]
             vx = project_velocity(current.vx, kin.acc_lim_x, kin.decel_lim_x, elapsed, twists[:, :1])
-            vy = project_velocity(current.vy, kin.acc_lim_y, kin.decel_lim_y, elapsed, twists[:, 1:2])
+            vy = 0.0
+            if sideways:
+                vy = project_velocity(current.vy, kin.acc_lim_y, kin.decel_lim_y, elapsed, twists[:, 1:2])
             wz = project_velocity(current.wz, kin.acc_lim_theta, kin.decel_lim_theta, elapsed, twists[:, 2:])
         else:
             vx, vy, wz = twists[:, :1], twists[:, 1:2], twists[:, 2:]
-        yaw = start.yaw + np.cumsum(wz * active, axis=1)
-        heading = np.empty_like(yaw)
+        path = np.empty((3, len(twists), n))
+        turn = wz * active
+        turn[:, 0] += start.yaw
+        np.cumsum(turn, axis=1, out=path[2])
+        heading = np.empty_like(turn)  # each step moves along the heading it starts with
         heading[:, 0] = start.yaw
-        heading[:, 1:] = yaw[:, :-1]
-        c, s = np.cos(heading), np.sin(heading)
-        poses = np.empty((len(twists), len(k) + 1 + self.include_last_point, 3))
-        poses[:, 0] = start.as_array()
-        poses[:, 1 : len(k) + 1, 0] = start.x + np.cumsum((vx * c - vy * s) * active, axis=1)
-        poses[:, 1 : len(k) + 1, 1] = start.y + np.cumsum((vx * s + vy * c) * active, axis=1)
-        poses[:, 1 : len(k) + 1, 2] = yaw
-        if self.include_last_point:
-            poses[:, -1] = poses[:, -2]
-        if self.ramps and self.limit_vel_cmd_in_traj:
-            commands = np.column_stack([np.broadcast_to(v, (len(twists), len(k)))[:, 0] for v in (vx, vy, wz)])
-        else:
-            commands = twists
-        return Rollouts(commands, poses, steps + 1 + self.include_last_point, dt)
+        heading[:, 1:] = path[2, :, :-1]
+        c, s = _cos_sin(heading)
+        forward = vx * active
+        dx, dy = forward * c, forward * s
+        if sideways:
+            left = vy * active
+            dx -= left * s
+            dy += left * c
+        dx[:, 0] += start.x
+        dy[:, 0] += start.y
+        np.cumsum(dx, axis=1, out=path[0])
+        np.cumsum(dy, axis=1, out=path[1])
+        first = np.column_stack([np.broadcast_to(v, active.shape)[:, 0] for v in (vx, vy, wz)])
+        return path, first

@@ -8,7 +8,7 @@ from typing import Any, Iterable
 import numpy as np
 import pytest
 
-from lpbench_core.geometry import FloatArray, Path, Pose2D, Twist
+from lpbench_core.geometry import FloatArray, Path, Pose2D, Twist, wrap_angle
 from lpbench_core.maps import KnownMap
 from lpbench_core.observation import LaserScan, Observation
 from lpbench_core.robot import RobotModel, load_robot
@@ -63,6 +63,33 @@ def observe(pose: Pose2D, points: FloatArray, t: float = 0.0, velocity: Twist = 
 
 def straight_path(start: tuple[float, float], end: tuple[float, float], spacing: float = 0.05) -> Path:
     return Path.from_xy(np.array([start, end])).resampled(spacing)
+
+
+def base_step(pose: Pose2D, velocity: Twist, cmd: Twist, dt: float = 0.05) -> tuple[Pose2D, Twist]:
+    """One period of a unicycle base that, as a diff-drive controller does, moves its twist towards the
+    command by at most the default acceleration limits before integrating it."""
+    dv = DEFAULTS["acc_lim_x"] * dt
+    dw = DEFAULTS["acc_lim_theta"] * dt
+    v = Twist(vx=velocity.vx + float(np.clip(cmd.vx - velocity.vx, -dv, dv)),
+              wz=velocity.wz + float(np.clip(cmd.wz - velocity.wz, -dw, dw)))
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    return Pose2D(pose.x + v.vx * c * dt, pose.y + v.vx * s * dt, pose.yaw + v.wz * dt), v
+
+
+def drive(planner, start: Pose2D, goal: Pose2D, obstacles=(), dt: float = 0.05, limit: float = 40.0):
+    """Drive the base with the planner until the goal tolerances (0.25 m, 0.25 rad) are met; returns the
+    final pose, the time taken (s), the poses and the commands."""
+    points = outline_points(obstacles)
+    pose, velocity, t, trace, commands = start, Twist(), 0.0, [start], []
+    while t < limit:
+        cmd = planner.compute(observe(pose, points, t, velocity))
+        pose, velocity = base_step(pose, velocity, cmd, dt)
+        t += dt
+        trace.append(pose)
+        commands.append(cmd)
+        if pose.distance_to(goal) < 0.25 and abs(float(wrap_angle(pose.yaw - goal.yaw))) < 0.25:
+            return pose, t, trace, commands
+    raise AssertionError(f"did not reach {goal} in {limit} s; ended at {pose}")
 
 
 @pytest.fixture(scope="session")

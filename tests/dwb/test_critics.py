@@ -163,3 +163,55 @@ def test_prefer_forward_and_twirling_penalise_reversing_and_spinning(robot):
     twists = c.rollouts([-0.3, 0.0, 0.0], [0.5, 0.0, 0.0], [0.5, 0.0, 1.0])
     assert list(c.critic("PreferForward").score(twists).scores) == [1.0, 0.0, 10.0]
     assert list(c.critic("Twirling").score(twists).scores) == [0.0, 0.0, 1.0]
+
+
+def test_obstacle_critics_score_the_last_pose_and_footprint_weighs_by_resolution(robot):
+    # nav2's BaseObstacleCritic::scoreTrajectory keeps the last pose's cost (sum_scores: the sum), after
+    # checking every pose. The robot backs onto a wall 0.09 m behind its rear edge (inscribed cost 253)
+    # and the rollout drives 0.81 m away (0.2, 0.4, then 0.5 m/s for 1.6 s, in 0.1 s steps): its last
+    # outline lies 0.9 m from the wall, beyond the 0.55 m inflation, and so does its centre.
+    wall = [{"id": "wall", "center": [0.0, 0.8], "size": [6.0, 0.1]}]
+    c = Cycle(robot, Pose2D(0.0, 0.2, -math.pi / 2), straight_path((0, 0.2), (0, -2)), Pose2D(0, -2), wall)
+    away = c.rollouts([0.5, 0.0, 0.0])
+    assert away.last[0, 1] == pytest.approx(0.2 - 0.81)
+    footprint = c.critic("ObstacleFootprint")
+    assert footprint._highest_costs(away.poses[0, :1])[0] == INSCRIBED_INFLATED_OBSTACLE
+    assert footprint.score(away).scores[0] == 0.0
+    assert footprint.weight == pytest.approx(0.05 * DEFAULTS["ObstacleFootprint.scale"])
+    base = c.critic("BaseObstacle")
+    assert c.costmap.lookup(c.costmap.costs, np.array([0.0, 0.2]))[0] > 0
+    assert base.score(away).scores[0] == 0.0
+    assert base.weight == DEFAULTS["BaseObstacle.scale"]
+    summed = c.critic("BaseObstacle", **{"BaseObstacle.sum_scores": True}).score(away).scores[0]
+    on_path = c.costmap.lookup(c.costmap.costs, away.poses[0, : away.counts[0], :2])[0]
+    assert summed == on_path.sum() > 0
+
+
+def test_path_distance_is_the_least_manhattan_distance_to_the_path(robot):
+    # The plan runs from 10 cells east of the robot's cell to 20 cells north of it (the line 2x + y = 20 in
+    # cells). Along it |x| + |y| = 20 - x, least (10) at its start; nav2's brushfire over 4-neighbours
+    # finds that. The path cell nearest in the plane (by the foot of the perpendicular) is 11 away.
+    here = Pose2D(0.025, 0.025)
+    path = straight_path((0.525, 0.025), (0.025, 1.025))
+    c = Cycle(robot, here, path, Pose2D(0.025, 1.025))
+    in_place = c.rollouts([0.0, 0.0, 0.5])
+    assert c.critic("PathDist").score(in_place).scores[0] == 10.0
+
+
+def test_oscillation_resets_once_the_robot_has_moved_and_with_a_new_plan(robot):
+    c = Cycle(robot, Pose2D(0, 0), straight_path((0, 0), (2, 0)), Pose2D(2, 0))
+    critic = c.critic("Oscillation")
+    critic.debrief(c.frame, Twist(vx=0.3))
+    critic.debrief(c.frame, Twist(vx=-0.1))  # a flip of vx: forward is now oscillating
+    forward = c.rollouts([0.3, 0.0, 0.0])
+    assert critic.score(forward).rejected["Trajectory is oscillating."][0]
+    nearby = Cycle(robot, Pose2D(-0.04, 0), straight_path((0, 0), (2, 0)), Pose2D(2, 0))
+    critic.debrief(nearby.frame, Twist(vx=-0.1))  # 0.04 m from where it flipped: still oscillating
+    assert critic.score(forward).rejected["Trajectory is oscillating."][0]
+    moved = Cycle(robot, Pose2D(-0.06, 0), straight_path((0, 0), (2, 0)), Pose2D(2, 0))
+    critic.debrief(moved.frame, Twist(vx=-0.1))  # beyond oscillation_reset_dist (0.05 m)
+    assert not critic.score(forward).rejected["Trajectory is oscillating."][0]
+    critic.debrief(c.frame, Twist(vx=0.3))
+    critic.debrief(c.frame, Twist(vx=-0.1))
+    critic.reset()  # a new plan
+    assert not critic.score(forward).rejected["Trajectory is oscillating."][0]

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import functools
 import math
+import operator
 
 import numpy as np
 import pytest
 
 from lpbench_core.errors import PlanningFailed, UserError
-from lpbench_core.geometry import Path, Pose2D, Twist, wrap_angle
+from lpbench_core.geometry import Path, Pose2D, Twist
 from lpbench_core.interfaces import LocalPlanner
 from lpbench_dwb.plugin import DEFAULTS, lpbench_local_planners
 
-from .conftest import known_map, observe, outline_points, straight_path, world
+from .conftest import base_step, drive, known_map, observe, outline_points, straight_path, world
 
 FOOTPRINT_CRITICS = [
     "RotateToGoal",
@@ -25,32 +27,18 @@ FOOTPRINT_CRITICS = [
 ]
 
 
-def drive(planner, start: Pose2D, goal: Pose2D, obstacles=(), dt: float = 0.05, limit: float = 40.0):
-    """Integrate the commands as a unicycle until the goal tolerances (0.25 m, 0.25 rad) are met."""
-    points = outline_points(obstacles)
-    pose, velocity, t, trace = start, Twist(), 0.0, [start]
-    while t < limit:
-        cmd = planner.compute(observe(pose, points, t, velocity))
-        yaw = pose.yaw + cmd.wz * dt
-        pose = Pose2D(pose.x + cmd.vx * math.cos(pose.yaw) * dt, pose.y + cmd.vx * math.sin(pose.yaw) * dt, yaw)
-        velocity, t = cmd, t + dt
-        trace.append(pose)
-        if pose.distance_to(goal) < 0.25 and abs(float(wrap_angle(pose.yaw - goal.yaw))) < 0.25:
-            return pose, t, trace
-    raise AssertionError(f"did not reach {goal} in {limit} s; ended at {pose}")
-
-
 def test_straight_path_reaches_the_goal_and_keeps_to_the_path(make_planner):
     planner = make_planner()
     assert isinstance(planner, LocalPlanner)
     goal = Pose2D(4.0, 0.0, 0.0)
     planner.set_plan(straight_path((0, 0), (4, 0)), goal, known_map(world([])))
-    pose, t, trace = drive(planner, Pose2D(0, 0, 0), goal)
+    pose, t, trace, _ = drive(planner, Pose2D(0, 0, 0), goal)
     assert t < 8.0
     assert max(abs(p.y) for p in trace) < 0.1
     d = planner.diagnostics()
     assert d["samples"] > 300 and 0 < d["legal"] <= d["samples"]
     assert set(d) >= {"cost", "critic.PathAlign", "critic.GoalDist", "critic.ObstacleFootprint", "sim_period"}
+    assert d["cost"] == functools.reduce(operator.add, (d[f"critic.{name}"] for name in DEFAULTS["critics"]), 0.0)
     assert planner.last_trajectory.shape[1] == 3
 
 
@@ -64,7 +52,7 @@ def test_l_shaped_path_reaches_the_goal_turning_in_place_at_the_end(make_planner
     goal = Pose2D(3.5, 3.0, math.pi)
     planner = make_planner()
     planner.set_plan(corner, goal, known_map(w))
-    pose, t, trace = drive(planner, Pose2D(0, 0, 0), goal, w.obstacles)
+    pose, t, trace, _ = drive(planner, Pose2D(0, 0, 0), goal, w.obstacles)
     assert t < 20.0
     assert planner.critics[0].rotating  # RotateToGoal took over for the final turn
     on_path = np.array([[p.x, p.y] for p in trace])
@@ -97,7 +85,7 @@ def test_short_circuit_evaluation_picks_what_full_evaluation_picks(make_planner)
     for short_circuit in (True, False):
         planner = make_planner(
             critics=FOOTPRINT_CRITICS,
-            **{"ObstacleFootprint.scale": 0.02, "short_circuit_trajectory_evaluation": short_circuit},
+            short_circuit_trajectory_evaluation=short_circuit,
         )
         planner.set_plan(straight_path((0, 0), (3, 0)), Pose2D(3, 0), known_map(w))
         commands.append(planner.compute(observe(Pose2D(0, 0), outline_points(w.obstacles), velocity=Twist(vx=0.5))))
@@ -108,29 +96,29 @@ def test_short_circuit_evaluation_picks_what_full_evaluation_picks(make_planner)
 
 
 def test_footprint_critic_stops_short_of_an_unmapped_crate_on_the_path(make_planner):
-    # DWB keeps to a path the crate blocks (replanning is the global planner's job): it must slow down
-    # and give up in front of the crate, its outline never touching it
+    # DWB keeps to a path the crate blocks (replanning is the global planner's job): it must slow down and
+    # stop in front of the crate, its outline never touching it; nav2's sampler has no standing-still
+    # sample, so it then turns on the spot at the slowest yaw rate, or finds no legal trajectory
     box = world([{"id": "crate", "center": [2.0, 0.1], "size": [0.4, 0.4], "mapped": False}])
     crate = box.obstacles[0]
-    planner = make_planner(critics=FOOTPRINT_CRITICS, **{"ObstacleFootprint.scale": 0.02})
+    planner = make_planner(critics=FOOTPRINT_CRITICS)
     planner.set_plan(straight_path((0, 0), (4, 0)), Pose2D(4.0, 0.0), known_map(box, mapped=False))
     corners = planner.footprint.vertices
     outline = np.vstack(
         [a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))]
     )
     points = outline_points(box.obstacles)
-    pose, velocity = Pose2D(0, 0, 0), Twist()
-    with pytest.raises(PlanningFailed, match="ObstacleFootprint rejected"):
-        for step in range(400):
-            cmd = planner.compute(observe(pose, points, step * 0.05, velocity))
-            pose = Pose2D(
-                pose.x + cmd.vx * math.cos(pose.yaw) * 0.05,
-                pose.y + cmd.vx * math.sin(pose.yaw) * 0.05,
-                pose.yaw + cmd.wz * 0.05,
-            )
-            velocity = cmd
-            assert not crate.contains(pose.transform_points(outline)).any()
+    pose, velocity, commands = Pose2D(0, 0, 0), Twist(), []
+    for step in range(300):
+        try:
+            commands.append(planner.compute(observe(pose, points, step * 0.05, velocity)))
+        except PlanningFailed as failure:
+            assert "ObstacleFootprint rejected" in str(failure)
+            break
+        pose, velocity = base_step(pose, velocity, commands[-1])
+        assert not crate.contains(pose.transform_points(outline)).any()
     assert pose.x > 1.0
+    assert all(cmd.vx == 0.0 for cmd in commands[-40:])
 
 
 def test_registration_exposes_every_nav2_parameter_with_defaults():

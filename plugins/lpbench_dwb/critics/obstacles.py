@@ -6,6 +6,7 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.ndimage import distance_transform_edt
 
 from lpbench_core.geometry import FloatArray, Footprint
@@ -22,15 +23,18 @@ HITS_OBSTACLE = "Trajectory Hits Obstacle."
 POINT_RADIUS = 0.001  # m, the sphere standing for one sensed point in the contact test
 
 
-def _aggregate(pose_scores: FloatArray, valid: np.ndarray, sum_scores: bool) -> FloatArray:
-    """Per-rollout score from (S, N) pose scores: their maximum, or their sum with ``sum_scores``."""
-    masked = np.where(valid, pose_scores, 0.0)
-    return masked.sum(axis=1) if sum_scores else masked.max(axis=1)
+def _aggregate(pose_scores: FloatArray, counts: NDArray[np.int64], sum_scores: bool) -> FloatArray:
+    """Per-rollout score from (S, N) pose scores, of which rollout ``s`` has ``counts[s]``: the last pose's,
+    or with ``sum_scores`` the sum over its poses (nav2's BaseObstacleCritic::scoreTrajectory)."""
+    if sum_scores:
+        return np.where(np.arange(pose_scores.shape[1]) < counts[:, None], pose_scores, 0.0).sum(axis=1)
+    return pose_scores[np.arange(len(counts)), counts - 1]
 
 
 class BaseObstacleCritic(Critic):
-    """Cost of the cell under the robot's centre along the rollout (max, or sum with ``sum_scores``); a
-    rollout over a lethal, inscribed or unknown cell, or off the costmap, is illegal."""
+    """Cost of the cell under the robot's centre at the rollout's last pose (or summed over its poses with
+    ``sum_scores``); a rollout with any pose over a lethal, inscribed or unknown cell, or off the costmap,
+    is illegal."""
 
     def __init__(self, name: str, params: Mapping[str, Any], footprint: Footprint) -> None:
         super().__init__(name, params, footprint)
@@ -45,16 +49,17 @@ class BaseObstacleCritic(Critic):
         valid = rollouts.valid
         blocked = (costs >= INSCRIBED_INFLATED_OBSTACLE) & inside
         rejected = first_failures({OFF_GRID: ~inside & valid, HITS_OBSTACLE: blocked & valid})
-        return Verdict(_aggregate(costs.astype(float), valid, self.sum_scores), rejected)
+        return Verdict(_aggregate(costs.astype(float), rollouts.counts, self.sum_scores), rejected)
 
 
 class ObstacleFootprintCritic(Critic):
-    """Highest cost of the costmap cells under the robot's outline along the rollout (max over poses, or
-    their sum with ``sum_scores``). A rollout is illegal when its centre or outline leaves the costmap or
-    crosses a lethal or unknown cell, as in nav2, and also when the footprint touches an obstacle the
-    outline cannot see, such as one inside it: that contact test (against the known map's shapes and the
-    scan points) runs in FCL, only for the poses the costmap's clearance cannot clear, and only for
-    rollouts that can still win (the critic is deferred)."""
+    """Highest cost of the costmap cells under the robot's outline at the rollout's last pose (or summed
+    over its poses with ``sum_scores``), weighted ``resolution * scale`` as in nav2. A rollout is illegal
+    when at any pose its centre or outline leaves the costmap or crosses a lethal or unknown cell, as in
+    nav2, and also when the footprint touches an obstacle the outline cannot see, such as one inside it:
+    that contact test (against the known map's shapes and the scan points) runs in FCL, only for the
+    poses the costmap's clearance cannot clear, and only for rollouts that can still win (the critic is
+    deferred)."""
 
     deferred = True
 
@@ -64,23 +69,29 @@ class ObstacleFootprintCritic(Critic):
         self._footprint = footprint
         self._checker = FootprintChecker(footprint)
         self._frame: Frame | None = None
-        resolution = float(params["local_costmap.resolution"])
+        resolution = self.resolution = float(params["local_costmap.resolution"])
         vertices = footprint.vertices
         outline = densify(np.vstack([vertices, vertices[:1]]), resolution)[:-1] / resolution
         self._outline = (outline[:, 0] + 1j * outline[:, 1]).astype(np.complex64)  # in cells, x + 1j * y
         # farther (m) than this from the centre, nothing lies in a cell under the outline
         self._reach = footprint.circumscribed_radius + math.sqrt(2) * resolution
         self._concern: FloatArray = np.empty((0, 0))
+        self._danger: FloatArray = np.empty((0, 0))
         self._known: tuple[KnownMap, ObstacleSet] | None = None
         self._scan: FloatArray = np.empty((0, 2))
+
+    @property
+    def weight(self) -> float:
+        return self.resolution * self.scale
 
     def prepare(self, frame: Frame) -> None:
         costmap = frame.costmap
         self._frame = frame
-        # No closer to a costly cell than to the lethal cell that inflates it, less the inflation reach.
-        self._concern = np.maximum(costmap.clearance - costmap.reach, 0.0)
-        if costmap.unknown.any():
-            self._concern = np.minimum(self._concern, distance_transform_edt(~costmap.unknown) * costmap.resolution)
+        unknown = distance_transform_edt(~costmap.unknown) * costmap.resolution if costmap.unknown.any() else np.inf
+        # Per cell (m): no lethal or unknown cell is nearer than danger; no costly cell nearer than concern
+        # (the lethal cell that inflates it less the inflation reach, or an unknown one).
+        self._danger = np.minimum(costmap.clearance, unknown)
+        self._concern = np.minimum(np.maximum(costmap.clearance - costmap.reach, 0.0), unknown)
         if self._known is None or self._known[0] is not frame.known_map:
             known = frame.known_map
             self._known = (known, ObstacleSet(known.obstacles, known.extra_points, POINT_RADIUS))
@@ -102,8 +113,11 @@ class ObstacleFootprintCritic(Critic):
                 [edge[..., :1] + c * v[:, 0] - s * v[:, 1], edge[..., 1:2] + s * v[:, 0] + c * v[:, 1]], axis=-1
             )
             footprint_on[unsure] = costmap.cells(corners)[2].all(axis=-1)
-        concern = costmap.lookup(self._concern, poses[..., :2])[0]
-        near = valid & centre_on & footprint_on & (concern <= self._reach)
+        i, j, _ = costmap.cells(poses[..., :2])
+        scored = valid if self.sum_scores else np.arange(valid.shape[1]) == rollouts.counts[:, None] - 1
+        # the outline is looked up where it may cross a lethal or unknown cell, and where it is scored
+        near = valid & centre_on & footprint_on & (self._concern[i, j] <= self._reach)
+        near &= scored | (self._danger[i, j] <= self._reach)
         pose_cost = np.zeros(valid.shape)
         lethal = np.zeros(valid.shape, dtype=bool)
         unknown = np.zeros(valid.shape, dtype=bool)
@@ -120,17 +134,19 @@ class ObstacleFootprintCritic(Critic):
                 "Trajectory Hits Unknown Region.": unknown,
             }
         )
-        return Verdict(_aggregate(pose_cost, valid, self.sum_scores), rejected)
+        return Verdict(_aggregate(pose_cost, rollouts.counts, self.sum_scores), rejected)
 
     def lower_bound(self, rollouts: Rollouts) -> FloatArray:
-        """The outline cost at the first pose (every rollout's) and the last: a floor under the max (or sum)."""
+        """The outline cost at the last pose: the score itself of a legal rollout, a floor under the sum
+        (which adds the first pose's, every rollout's, too)."""
         radius = self._footprint.circumscribed_radius
         on_grid = self._frame.costmap.contains(rollouts.extent + np.array([-radius, -radius, radius, radius]))
         rows = np.flatnonzero(on_grid)
         bound = np.zeros(len(rollouts))
         if len(rows):
-            last = self._highest_costs(rollouts.poses[rows, rollouts.counts[rows] - 1])
-            bound[rows] = np.maximum(last, self._highest_costs(rollouts.poses[rows[0], :1])[0])
+            bound[rows] = self._highest_costs(rollouts.poses[rows, rollouts.counts[rows] - 1])
+            if self.sum_scores:
+                bound[rows] += self._highest_costs(rollouts.poses[rows[0], :1])[0]
         return bound
 
     def _highest_costs(self, poses: FloatArray) -> FloatArray:
