@@ -34,9 +34,9 @@ class Component:
     - ``module`` is the module the factory imports to build the component (``lpbench_dwb.planner``), so
       that ``lpbench plugins`` can tell a component whose code cannot be imported without building it;
       empty when that is the factory's own module;
-    - ``check`` validates merged parameters by the component's own rules (ranges, combinations) without
-      building it, raising :class:`~lpbench_core.errors.UserError`, so that a campaign is refused before
-      its first trial rather than in a worker.
+    - ``check`` validates merged parameters by the component's own rules (ranges, combinations),
+      raising :class:`~lpbench_core.errors.UserError`, so that a campaign is refused before its first
+      trial rather than in a worker; it must be cheap (build nothing costly).
     """
 
     name: str

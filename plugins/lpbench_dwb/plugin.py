@@ -38,7 +38,7 @@ from typing import Any, Mapping
 
 from lpbench_core.components import LocalPlannerComponent
 from lpbench_core.hookspecs import hookimpl
-from lpbench_core.robot import RobotModel
+from lpbench_core.robot import RobotModel, load_robot
 from lpbench_core.scenario import RunSettings
 
 DEFAULTS: dict[str, Any] = {
@@ -132,6 +132,12 @@ def make_dwb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings
                        "xy_goal_tolerance": settings.xy_goal_tolerance}, robot)
 
 
+def check_dwb(params: Mapping[str, Any]) -> None:
+    """nav2's rules for DWB's parameters (a :class:`UserError` naming the first broken one): a planner
+    built for the bundled robot, which is cheap."""
+    make_dwb(params, load_robot())
+
+
 @hookimpl
 def lpbench_local_planners() -> list[LocalPlannerComponent]:
     return [
@@ -142,5 +148,6 @@ def lpbench_local_planners() -> list[LocalPlannerComponent]:
             defaults=DEFAULTS,
             ignored=IGNORED,
             module="lpbench_dwb.planner",
+            check=check_dwb,
         )
     ]

@@ -39,6 +39,13 @@ def make_ompl(params: Mapping[str, Any], robot: RobotModel) -> GlobalPlanner:
     return OmplPlanner(Settings.from_params(params), robot.footprint)
 
 
+def check_ompl(params: Mapping[str, Any]) -> None:
+    """The planner's rules for its parameters (a :class:`UserError` naming the first broken one)."""
+    from .planner import Settings
+
+    Settings.from_params(params)
+
+
 @hookimpl
 def lpbench_global_planners() -> list[GlobalPlannerComponent]:
     return [
@@ -49,5 +56,6 @@ def lpbench_global_planners() -> list[GlobalPlannerComponent]:
                         "RRT*, BIT*, ...) on SE(2) where the footprint cannot drive it; fcl collision checks",
             defaults=DEFAULTS,
             module="lpbench_ompl.planner",
+            check=check_ompl,
         )
     ]

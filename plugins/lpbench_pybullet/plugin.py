@@ -22,6 +22,11 @@ def make_simulator(params: Mapping[str, Any]) -> PybulletSimulator:
     return PybulletSimulator(SimulatorParams(**params))
 
 
+def check_simulator(params: Mapping[str, Any]) -> None:
+    """The simulator's rules for its parameters (a :class:`UserError` naming the first broken one)."""
+    SimulatorParams(**params)
+
+
 @hookimpl
 def lpbench_simulators() -> list[SimulatorComponent]:
     return [
@@ -31,5 +36,6 @@ def lpbench_simulators() -> list[SimulatorComponent]:
             description="pybullet rigid-body physics: wheel-driven base, servoed arm, ray-cast lasers, seeded noise",
             defaults=asdict(SimulatorParams()),
             module="lpbench_pybullet.sim",
+            check=check_simulator,
         )
     ]

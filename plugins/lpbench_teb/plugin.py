@@ -19,6 +19,14 @@ def make_teb(params: Mapping[str, Any], robot: RobotModel) -> Any:
     return TebPlanner(TebConfig.from_params(params), robot)
 
 
+def check_teb(params: Mapping[str, Any]) -> None:
+    """teb's rules for its parameters (a :class:`UserError` naming the first broken one), without
+    building the optimisation problems."""
+    from .config import TebConfig
+
+    TebConfig.from_params(params)
+
+
 @hookimpl
 def lpbench_local_planners() -> list[LocalPlannerComponent]:
     return [
@@ -28,5 +36,6 @@ def lpbench_local_planners() -> list[LocalPlannerComponent]:
             description="Timed elastic band (Rösmann et al.): time-optimal band optimised with IPOPT via CasADi",
             defaults=DEFAULTS,
             module="lpbench_teb.planner",
+            check=check_teb,
         )
     ]

@@ -179,3 +179,16 @@ def test_bad_values_on_the_command_line_end_in_one_line(tmp_path):
 
 def test_the_docs_state_the_campaign_schema_as_the_code_checks_it():
     assert schema_table() in (ROOT / "docs" / "campaigns.md").read_text()
+
+
+@pytest.mark.parametrize(("planners", "words"), [
+    ({"d": {"plugin": "dwb", "params": {"acc_lim_x": -1.0}}},
+     "planner 'd': dwb: acc_lim_x must be >= 0 and decel_lim_x <= 0"),
+    ({"t": {"plugin": "teb", "params": {"dt_ref": -0.3}}}, "planner 't': teb: dt_ref must be positive"),
+    ({"d": {"plugin": "dwb", "params": {"critics": ["PathAlign", "PathAlgin"]}}}, "unknown dwb critic 'PathAlgin'"),
+])
+def test_each_components_own_rules_are_checked_where_the_campaign_is_read(planners, words):
+    spec = {"scenarios": [{"world": "warehouse"}], "planners": planners}
+    with pytest.raises(UserError, match=None) as caught:
+        parse_campaign(spec, Registry.load())
+    assert words in str(caught.value)
