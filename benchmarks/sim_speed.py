@@ -1,13 +1,17 @@
-"""Speed of the pybullet simulator in the office world: physics real-time factor and laser scan cost.
+"""Speed of the pybullet simulator in the office world: physics real-time factor, and what a trial's calls cost.
 
 Run ``python benchmarks/sim_speed.py``. Prints ``name: value unit`` lines. Times are the process's CPU
-time (the physics is single-threaded), so other load on the machine changes them little. Scans and
-observations are timed once a control period while the robot drives a 1 m circle in the first room, as a
-trial takes them.
+time (the physics is single-threaded), so other load on the machine changes them little. The robot drives
+a 1 m circle round the free middle of the south-west room, clear of every obstacle (a contact stops the
+benchmark: a robot pressed against a wall would time something a trial never runs). Calls are timed as
+a trial makes them: per 50 ms control period one ``observe``, then four 12.5 ms ``step`` calls each
+followed by ``ground_truth``; scans once a control period, so each starts from where the previous one
+reached.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from importlib import resources
@@ -17,7 +21,8 @@ from typing import Callable
 from lpbench_pybullet.params import SimulatorParams
 from lpbench_pybullet.sim import PybulletSimulator
 
-from lpbench_core.geometry import Twist
+from lpbench_core.geometry import Pose2D, Twist
+from lpbench_core.observation import GroundTruth
 from lpbench_core.robot import load_robot
 from lpbench_core.worlds import load_world
 
@@ -25,11 +30,20 @@ DRIVE_TIME = 20.0
 SCANS = 500
 RECORD_PERIOD = 0.0125
 CONTROL_PERIOD = 0.05
+CIRCLE_START = Pose2D(3.2, 2.2, math.pi / 2.0)
+"""On a 1 m circle round (2.2, 2.2): 0.5 m or more from the walls and the desks all the way round."""
+CIRCLE = Twist(vx=0.5, wz=0.5)
+
+
+def checked(truth: GroundTruth) -> GroundTruth:
+    """``truth``, unless the robot touches something."""
+    if truth.contact:
+        raise RuntimeError(f"the robot touched {truth.contact} at t={truth.t:.2f} s: the figures would be off")
+    return truth
 
 
 def cost_while_driving(sim: PybulletSimulator, call: Callable[[], object], clock: Callable[[], float]) -> float:
-    """Mean time (s, by ``clock``) of ``call``, made once a control period while the robot drives on, as a
-    trial makes it (so each scan starts from where the previous one reached)."""
+    """Mean time (s, by ``clock``) of ``call``, made once a control period while the robot drives on."""
     spent = 0.0
     for _ in range(SCANS):
         sim.step(CONTROL_PERIOD)
@@ -39,23 +53,45 @@ def cost_while_driving(sim: PybulletSimulator, call: Callable[[], object], clock
     return spent / SCANS
 
 
+def trial_calls(sim: PybulletSimulator, duration: float) -> dict[str, float]:
+    """Mean CPU time (s) of ``observe``, of a control period's ``step`` calls and of ``ground_truth``, made
+    as a trial makes them for ``duration`` (s) of sim time."""
+    periods = round(duration / CONTROL_PERIOD)
+    samples = round(CONTROL_PERIOD / RECORD_PERIOD)
+    observe = step = ground_truth = 0.0
+    for _ in range(periods):
+        start = time.process_time()
+        sim.observe()
+        observe += time.process_time() - start
+        for _ in range(samples):
+            start = time.process_time()
+            sim.step(RECORD_PERIOD)
+            stepped = time.process_time()
+            checked(sim.ground_truth())
+            ground_truth += time.process_time() - stepped
+            step += stepped - start
+    return {"observe": observe / periods, "step": step / periods, "ground_truth": ground_truth / (periods * samples)}
+
+
 def main() -> None:
     world = load_world(Path(str(resources.files("lpbench_worlds") / "office.yaml")))
-    task = world.task(None)
     params = SimulatorParams()
     sim = PybulletSimulator(params)
-    sim.load(world.instance("static"), load_robot(), task.start, seed=0)
-    sim.apply(Twist(vx=0.5, wz=0.5))
+    sim.load(world.instance("static"), load_robot(), CIRCLE_START, seed=0)
+    sim.apply(CIRCLE)
 
     start = time.process_time()
     sim.step(DRIVE_TIME)
     physics = time.process_time() - start
+    checked(sim.ground_truth())
 
     start = time.process_time()
     for _ in range(round(DRIVE_TIME / RECORD_PERIOD)):
         sim.step(RECORD_PERIOD)
-        sim.ground_truth()
+        checked(sim.ground_truth())
     recorded = time.process_time() - start
+
+    calls = trial_calls(sim, DRIVE_TIME)
 
     def scan() -> object:
         return sim.lasers.scan(*sim.body.base_transform())
@@ -64,7 +100,7 @@ def main() -> None:
     sim.lasers.threads = 0  # the scan_threads: 0 setting, all cores; wall time, as CPU time adds threads up
     scan_all_cores = cost_while_driving(sim, scan, time.perf_counter)
     sim.lasers.threads = params.scan_threads
-    observe = cost_while_driving(sim, sim.observe, time.process_time)
+    checked(sim.ground_truth())
 
     sim.close()
 
@@ -72,9 +108,12 @@ def main() -> None:
     print(f"physics_rate: {params.physics_rate:g} Hz")
     print(f"real_time_factor_physics: {DRIVE_TIME / physics:.1f} x")
     print(f"real_time_factor_with_ground_truth_at_80hz: {DRIVE_TIME / recorded:.1f} x")
-    print(f"scan_both_lasers: {scan_one_thread * 1e3:.3f} ms ({sim.lasers.ray_count} rays, one thread, CPU time, driving)")
+    print(f"step_per_control_period: {calls['step'] * 1e3:.3f} ms ({CONTROL_PERIOD * 1e3:g} ms of physics, driving)")
+    print(f"ground_truth: {calls['ground_truth'] * 1e3:.3f} ms (per call, driving)")
+    print(f"observe: {calls['observe'] * 1e3:.3f} ms (per call, driving)")
+    rays = sim.lasers.ray_count
+    print(f"scan_both_lasers: {scan_one_thread * 1e3:.3f} ms ({rays} rays, one thread, CPU time, driving)")
     print(f"scan_both_lasers_all_cores: {scan_all_cores * 1e3:.3f} ms (wall time, {os.cpu_count()} cores)")
-    print(f"observe: {observe * 1e3:.3f} ms")
 
 
 if __name__ == "__main__":

@@ -58,18 +58,25 @@ class WheelOdometry:
         self.left_radius = float(wheel_radius * left_scale)
         self.right_radius = float(wheel_radius * right_scale)
         self.wheel_separation = wheel_separation
-        self.pose = Pose2D(0.0, 0.0, 0.0)
-        self.twist = Twist()
+        self._x = self._y = self._yaw = 0.0
+        self._vx = self._wz = 0.0
+
+    @property
+    def pose(self) -> Pose2D:
+        """The integrated pose in ``odom`` (m, rad)."""
+        return Pose2D(self._x, self._y, self._yaw)
+
+    @property
+    def twist(self) -> Twist:
+        """The last update's twist in ``base_link`` (m/s, rad/s)."""
+        return Twist(vx=self._vx, wz=self._wz)
 
     def update(self, left: float, right: float, dt: float) -> None:
         """Integrate wheel speeds (rad/s) over ``dt`` (s), midpoint rule on the heading."""
         vl, vr = left * self.left_radius, right * self.right_radius
-        vx = 0.5 * (vl + vr)
-        wz = (vr - vl) / self.wheel_separation
-        heading = self.pose.yaw + 0.5 * wz * dt
-        self.pose = Pose2D(
-            self.pose.x + vx * dt * math.cos(heading),
-            self.pose.y + vx * dt * math.sin(heading),
-            float(wrap_angle(self.pose.yaw + wz * dt)),
-        )
-        self.twist = Twist(vx=vx, wz=wz)
+        self._vx = vx = 0.5 * (vl + vr)
+        self._wz = wz = (vr - vl) / self.wheel_separation
+        heading = self._yaw + 0.5 * wz * dt
+        self._x += vx * dt * math.cos(heading)
+        self._y += vx * dt * math.sin(heading)
+        self._yaw = float(wrap_angle(self._yaw + wz * dt))

@@ -61,6 +61,7 @@ class RobotBody:
         drive = robot.raw["drive"]
         self.wheels = [self._find(joints, drive[k], "joint") for k in ("left_wheel_joint", "right_wheel_joint")]
         self.wheel_torque = float(drive["wheel_torque_limit"])
+        self._wheel_targets: tuple[float, float] | None = None
         self.arm = [self._find(joints, name, "joint") for name in robot.arm.joints]
         self.ee_link = self._find(links, robot.ee_link, "link")
         dynamics = pb.getDynamicsInfo(self.body, -1, physicsClientId=client)
@@ -122,13 +123,19 @@ class RobotBody:
         """Planar pose of ``base_link`` in ``map``, the height (m) of its origin, and its velocity expressed
         in ``base_link`` (m/s, rad/s)."""
         rotation, origin, centre = self._base_frames()
-        linear, angular = (np.array(v) for v in pb.getBaseVelocity(self.body, physicsClientId=self.client))
-        v = rotation.T @ (linear + np.cross(angular, origin - centre))
-        w = rotation.T @ angular
+        linear, angular = pb.getBaseVelocity(self.body, physicsClientId=self.client)
+        (ax, ay, az), (rx, ry, rz) = angular, (origin - centre).tolist()
+        swept = np.array([ay * rz - az * ry, az * rx - ax * rz, ax * ry - ay * rx])  # angular x (origin - centre)
+        v = rotation.T @ (np.array(linear) + swept)
+        w = rotation.T @ np.array(angular)
         return planar_pose(rotation, origin), float(origin[2]), Twist(vx=float(v[0]), wz=float(w[2]), vy=float(v[1]))
 
     def drive_wheels(self, left: float, right: float) -> None:
-        """Wheel speed targets (rad/s), reached within the wheel torque limit."""
+        """Wheel speed targets (rad/s), reached within the wheel torque limit. pybullet keeps them until they
+        are set anew, so targets equal to the last ones are not sent again."""
+        if (left, right) == self._wheel_targets:
+            return
+        self._wheel_targets = (left, right)
         pb.setJointMotorControlArray(
             self.body,
             self.wheels,

@@ -64,13 +64,15 @@ class Scene:
         bodies = [self._add(o) for o in obstacles]
         self.names = {body: o.id for body, o in zip(bodies, obstacles)}
         self.moving = [(body, o) for body, o in zip(bodies, obstacles) if o.moves]
+        self._at: tuple[float, dict[str, tuple[float, float]]] = (math.nan, {})
         boxes = [o for o in obstacles if o.shape == "box"]
         cylinders = [o for o in obstacles if o.shape == "cylinder"]
-        self._box_outlines = np.array([o.outline() for o in boxes]).reshape(-1, 4, 2)
-        self._box_moving = [(k, o) for k, o in enumerate(boxes) if o.moves]
+        self.static_box_outlines = np.array([o.outline() for o in boxes if not o.moves]).reshape(-1, 4, 2)
+        """Floor outlines (N, 4, 2) of the box obstacles that stand still, in ``map``."""
+        self._moving_boxes = [(o, o.outline()) for o in boxes if o.moves]
         self._centres = np.array([(o.x, o.y) for o in cylinders]).reshape(-1, 2)
         self._radii = np.array([o.radius for o in cylinders])
-        self._cylinder_moving = [(k, o) for k, o in enumerate(cylinders) if o.moves]
+        self._moving_cylinders = [(k, o.id) for k, o in enumerate(cylinders) if o.moves]
 
     def _add_floor(self) -> int:
         plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=self.client)
@@ -139,10 +141,18 @@ class Scene:
             physicsClientId=self.client,
         )
 
+    def positions(self, t: float) -> dict[str, tuple[float, float]]:
+        """Centres (m, ``map``) of the moving obstacles by id at time ``t`` (s). The last time's are kept: the
+        simulator asks for them again after the physics step that moved the obstacles there."""
+        if t != self._at[0]:
+            self._at = (t, {o.id: o.position_at(t) for _, o in self.moving})
+        return self._at[1]
+
     def move_obstacles(self, t: float) -> None:
         """Carry the moving obstacles to where they are at time ``t`` (s)."""
+        positions = self.positions(t)
         for body, obstacle in self.moving:
-            x, y = obstacle.position_at(t)
+            x, y = positions[obstacle.id]
             pb.resetBasePositionAndOrientation(
                 body, [x, y, 0.5 * obstacle.height], _quaternion(obstacle.yaw), physicsClientId=self.client
             )
@@ -151,20 +161,19 @@ class Scene:
         """The obstacle id of a body ("" for anything that is not an obstacle)."""
         return self.names.get(body, "")
 
-    def box_outlines(self, t: float) -> FloatArray:
-        """Floor outlines (N, 4, 2) of the box obstacles at time ``t`` (s), in ``map``."""
-        outlines = self._box_outlines
-        if self._box_moving:
-            outlines = outlines.copy()
-            for k, o in self._box_moving:
-                outlines[k] += np.subtract(o.position_at(t), (o.x, o.y))
-        return outlines
+    def moving_box_outlines(self, t: float) -> FloatArray:
+        """Floor outlines (N, 4, 2) of the moving box obstacles at time ``t`` (s), in ``map``."""
+        positions = self.positions(t)
+        return np.array(
+            [outline + np.subtract(positions[o.id], (o.x, o.y)) for o, outline in self._moving_boxes]
+        ).reshape(-1, 4, 2)
 
     def cylinder_circles(self, t: float) -> tuple[FloatArray, FloatArray]:
         """Centres (N, 2) and radii (N,) of the cylinder obstacles at time ``t`` (s), in ``map``."""
         centres = self._centres
-        if self._cylinder_moving:
+        if self._moving_cylinders:
+            positions = self.positions(t)
             centres = centres.copy()
-            for k, o in self._cylinder_moving:
-                centres[k] = o.position_at(t)
+            for k, name in self._moving_cylinders:
+                centres[k] = positions[name]
         return centres, self._radii

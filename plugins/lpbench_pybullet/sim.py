@@ -25,10 +25,10 @@ import numpy as np
 from lpbench_core.geometry import FloatArray, Pose2D, Twist, wrap_angle
 from lpbench_core.maps import KnownMap
 from lpbench_core.observation import GroundTruth, Observation
-from lpbench_core.robot import RobotModel
+from lpbench_core.robot import RobotModel, transform
 from lpbench_core.worlds import WorldInstance
 
-from .clearance import FootprintClearance
+from .clearance import FootprintClearance, NearestObstacle
 from .drive import DiffDriveController, WheelOdometry
 from .engine import pb
 from .lasers import LaserArray
@@ -62,13 +62,15 @@ class PybulletSimulator:
         pb.setPhysicsEngineParameter(numSolverIterations=p.solver_iterations, physicsClientId=self.client)
         self.world = world
         self.robot = robot
+        held = world.arm_trajectory is None
+        self._held_ee_pose = robot.arm.forward(self._arm_target(0.0)) if held else None  # 4x4, in base_link
         self.scene = Scene(self.client, world.obstacles)
         self.ray_client = pb.connect(pb.DIRECT)
         self.ray_scene = Scene(self.ray_client, world.obstacles, floor=False)
         payload = robot.payload_mass if p.payload_mass is None else p.payload_mass
         self.body = RobotBody(self.client, robot, payload, p.arm_position_gain, p.arm_velocity_gain)
         self.controller = DiffDriveController(robot.limits, robot.wheel_radius, robot.wheel_separation)
-        self._clearance = FootprintClearance(robot.footprint.vertices)
+        self._nearest = NearestObstacle(FootprintClearance(robot.footprint.vertices), self.scene.static_box_outlines)
         self._map: KnownMap | None = None
         self.start = self._seed_noise(seed, start)
         self._cmd = Twist()
@@ -166,7 +168,7 @@ class PybulletSimulator:
             pose=pose,
             twist=twist,
             ee_actual=self.body.ee_position(),
-            ee_expected=self.robot.ee_in_map(pose, self._arm_target(t), base_z=z),
+            ee_expected=self._ee_expected(pose, z, t),
             clearance=0.0 if names else self.clearance(pose, t),
             contact=",".join(names),
         )
@@ -175,14 +177,14 @@ class PybulletSimulator:
 
     def clearance(self, pose: Pose2D, t: float) -> float:
         """Distance (m) from the footprint at ``pose`` to the nearest obstacle at time ``t`` (inf if none)."""
-        centres, radii = self.scene.cylinder_circles(t)
-        distances = np.concatenate(
-            [
-                self._clearance.to_polygons(pose, self.scene.box_outlines(t)),
-                self._clearance.to_circles(pose, centres, radii),
-            ]
-        )
-        return float(distances.min()) if len(distances) else math.inf
+        return self._nearest.distance(pose, self.scene.moving_box_outlines(t), *self.scene.cylinder_circles(t))
+
+    def _ee_expected(self, pose: Pose2D, base_z: float, t: float) -> FloatArray:
+        """Where the arm's commanded joints at time ``t`` (s) put the end effector (m, ``map``) with ``base_link``
+        at ``pose``, ``base_z`` (m) up: :meth:`~lpbench_core.robot.RobotModel.ee_in_map`, with the arm's
+        forward kinematics computed once when the arm holds one pose throughout."""
+        ee_pose = self._held_ee_pose if self._held_ee_pose is not None else self.robot.arm.forward(self._arm_target(t))
+        return (transform((pose.x, pose.y, base_z), (0.0, 0.0, pose.yaw)) @ ee_pose)[:3, 3]
 
     def _arm_target(self, t: float) -> FloatArray:
         """The arm's commanded joints (rad) at time ``t`` (s)."""

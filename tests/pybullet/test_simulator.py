@@ -11,6 +11,7 @@ import pytest
 from lpbench_pybullet.lasers import REACH_MARGIN, LaserArray
 from lpbench_pybullet.params import SimulatorParams
 from lpbench_pybullet.plugin import lpbench_simulators
+from lpbench_pybullet.robot_body import RobotBody
 
 from lpbench_core.errors import UserError
 from lpbench_core.geometry import Pose2D, Twist
@@ -177,6 +178,48 @@ def test_the_arm_follows_its_trajectory_while_the_base_drives(simulate, robot):
     final = samples[-1]
     assert np.linalg.norm(final.ee_actual - final.ee_expected) < 5e-3
     assert np.linalg.norm(samples[-1].ee_expected - samples[0].ee_expected) > 0.3
+
+
+def test_the_expected_end_effector_is_the_robot_models_to_the_last_bit(simulate, robot):
+    held = np.array(robot.transport_pose)
+    moved = held + np.array([0.5, 0.0, 0.0, 0.0, -0.5, 0.0])
+    trajectory = {"times": [0.0, 0.5], "joints": [held.tolist(), moved.tolist()]}
+    world = make_world(variants={"arm": {"arm_trajectory": trajectory}})
+    for variant, target in (("static", lambda t: held), ("arm", world.variants["arm"].arm_trajectory.at)):
+        sim = simulate(world, variant=variant, **QUIET)
+        sim.apply(Twist(vx=0.4, wz=0.3))
+        for _ in range(20):
+            sim.step(0.05)
+            truth = sim.ground_truth()
+            pose, z, _ = sim.body.base_state()
+            assert np.array_equal(truth.ee_expected, robot.ee_in_map(pose, target(sim.time), base_z=z))
+
+
+def test_wheel_targets_sent_only_when_they_change_drive_as_if_sent_every_physics_step(simulate, monkeypatch):
+    world = make_world({"id": "post", "shape": "cylinder", "center": [2.0, 1.0], "radius": 0.3})
+
+    def run() -> np.ndarray:
+        sim = simulate(world, seed=5)
+        truths = []
+        for k in range(60):  # rate-limited stretches and steady ones
+            sim.apply(Twist(vx=0.8 if k < 30 else 0.2, wz=0.0 if k % 20 < 10 else 0.6))
+            sim.step(0.05)
+            g = sim.ground_truth()
+            truths.append([g.pose.x, g.pose.y, g.pose.yaw, g.twist.vx, g.twist.wz, *g.ee_actual, g.clearance])
+        return np.array(truths)
+
+    send = pb.setJointMotorControlArray
+    sent = []
+    monkeypatch.setattr(pb, "setJointMotorControlArray", lambda *a, **k: sent.append(1) or send(*a, **k))
+    on_change = run()
+    assert 0 < len(sent) < 60 * 12  # fewer than one a physics step
+
+    def every_step(body: RobotBody, left: float, right: float) -> None:
+        send(body.body, body.wheels, pb.VELOCITY_CONTROL, targetVelocities=[left, right],
+             forces=[body.wheel_torque] * 2, physicsClientId=body.client)
+
+    monkeypatch.setattr(RobotBody, "drive_wheels", every_step)
+    assert np.array_equal(run(), on_change)
 
 
 def test_payload_mass_is_a_parameter_and_zero_removes_it(simulate, robot):
