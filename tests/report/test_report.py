@@ -6,6 +6,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from lpbench_core import results
@@ -13,7 +14,7 @@ from lpbench_core.summary import HEADLINE, summarise
 from lpbench_reports import build_report
 from lpbench_reports.render import script_json
 from lpbench_reports.series import box_stats, thinned, turning_angle_points
-from lpbench_reports.tables import metric_columns, summary_table
+from lpbench_reports.tables import metric_columns, summary_table, trial_table
 
 from . import browser
 
@@ -140,3 +141,19 @@ def test_script_json_cannot_close_its_script_element():
     safe = script_json(text)
     assert "<" not in safe and ">" not in safe and "&" not in safe
     assert json.loads(safe) == json.loads(text)
+
+
+def test_the_trial_table_shows_each_trials_replans_and_recoveries():
+    meta = {"t_goal_received": 2.0, "replans": 3, "recoveries": [
+        {"t": 14.25, "t_end": 14.25, "name": "clear_costmap", "reason": "local planner: blocked",
+         "result": "local planner restarted on the current path"},
+        {"t": 22.0, "t_end": 27.05, "name": "wait", "reason": "no progress: moved less than 0.3 m in 8 s",
+         "result": "waited 5 s"}]}
+    wide = pd.DataFrame({"key": ["A|dwb#0"], "cell": ["A|dwb"], "planner": ["dwb"], "trial_index": [0], "seed": [1],
+                         "outcome": ["succeeded"], "message": ["goal reached"], "sim_time_s": [30.0],
+                         "wall_time_s": [3.0], "meta": [json.dumps(meta)]})
+    table = trial_table(wide, [])
+    row = dict(zip(table.columns, (cell.text for cell in table.rows[0])))
+    assert row["replans"] == "3"
+    assert row["recoveries"] == ("t=12.2 s clear_costmap (local planner: blocked): local planner restarted on the "
+                                 "current path; t=20.0 s wait (no progress: moved less than 0.3 m in 8 s): waited 5 s")
