@@ -1,20 +1,15 @@
-"""Running a campaign's trials: each in its own process with a wall-clock limit, on local workers or a
-Dask cluster, behind one interface. Results are stored by the calling process alone, one transaction per
-trial, as each trial ends; trials already stored are skipped (resume).
+"""Running a campaign's trials: in long-lived trial processes with a wall-clock limit per trial, on local
+workers or a Dask cluster, behind one interface. Results are stored by the calling process alone, one
+transaction per trial, as each trial ends; trials already stored are skipped (resume).
 """
 
 from __future__ import annotations
 
+import functools
 import os
-import pickle
-import subprocess
-import sys
-import tempfile
-import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Callable, Iterator, Protocol
 
 from .campaign import Campaign, PlannedTrial
@@ -23,48 +18,9 @@ from .registry import Registry
 from .results import ResultsStore, TrialRecord
 from .runner import TrialResult, lost_trial, run_trial
 from .worker import TrialJob
+from .workers import Lost, WorkerPool
 
 DEFAULT_TRIAL_LIMIT_S = 900.0
-
-ONE_THREAD = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-"""Thread-pool settings of the numeric libraries that a trial process gets as 1 unless the user set them:
-a campaign runs one trial per core already, and library threads competing for those cores spin and slow
-every trial down (the quick campaign's speed-up from 1 to 2 workers went from 1.7-1.9x to 1.9-2.0x)."""
-
-
-@dataclass(frozen=True)
-class Lost:
-    """A trial whose process did not deliver a result: why, and after how long (wall s)."""
-
-    reason: str
-    wall_time_s: float
-
-
-def run_isolated(job: TrialJob, limit_s: float, on_start: Callable[[subprocess.Popen[bytes]], None] | None = None
-                 ) -> TrialResult | Lost:
-    """Run ``job`` in a fresh ``python -m lpbench_core.worker`` process, killed after ``limit_s`` wall seconds."""
-    started = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="lpbench-trial-") as tmp:
-        out = Path(tmp) / "result.pickle"
-        env = {**{name: "1" for name in ONE_THREAD}, **os.environ}
-        proc = subprocess.Popen([sys.executable, "-m", "lpbench_core.worker", str(out)], stdin=subprocess.PIPE,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
-        if on_start:
-            on_start(proc)
-        try:
-            _, err = proc.communicate(pickle.dumps(job), timeout=limit_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.communicate()
-            return Lost(f"trial exceeded the wall-clock limit of {limit_s:g} s and was killed",
-                        time.perf_counter() - started)
-        elapsed = time.perf_counter() - started
-        if proc.returncode != 0 or not out.exists():
-            lines = [ln for ln in err.decode(errors="replace").strip().splitlines() if ln.strip()]
-            last = lines[-1] if lines else "no output"
-            return Lost(f"trial process died (exit code {proc.returncode}): {last}", elapsed)
-        with out.open("rb") as f:
-            return pickle.load(f)
 
 
 class Executor(Protocol):
@@ -93,40 +49,31 @@ class InProcessExecutor:
 
 
 class LocalExecutor:
-    """``workers`` trial processes at a time on this machine."""
+    """``workers`` long-lived trial processes on this machine, each running trial after trial."""
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = max(1, workers or os.cpu_count() or 1)
-        self._live: set[subprocess.Popen[bytes]] = set()
-        self._lock = threading.Lock()
-        self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="lpbench-trial")
-
-    def _track(self, proc: subprocess.Popen[bytes]) -> None:
-        with self._lock:
-            self._live.add(proc)
-
-    def _run(self, job: TrialJob, limit_s: float) -> TrialResult | Lost:
-        return run_isolated(job, limit_s, self._track)
+        self._processes = WorkerPool()
+        self._threads = ThreadPoolExecutor(self.workers, thread_name_prefix="lpbench-trial")
 
     def results(self, jobs: list[tuple[PlannedTrial, TrialJob]], limit_s: float
                 ) -> Iterator[tuple[PlannedTrial, TrialResult | Lost]]:
         futures: dict[Future[TrialResult | Lost], PlannedTrial] = {
-            self._pool.submit(self._run, job, limit_s): planned for planned, job in jobs
+            self._threads.submit(self._processes.run, job, limit_s): planned for planned, job in jobs
         }
         for future in as_completed(futures):
             yield futures[future], future.result()
 
     def close(self) -> None:
-        self._pool.shutdown(wait=False, cancel_futures=True)
-        with self._lock:
-            for proc in self._live:
-                if proc.poll() is None:
-                    proc.kill()
+        """Cancel the jobs not started and kill every trial process."""
+        self._threads.shutdown(wait=False, cancel_futures=True)
+        self._processes.close()
 
 
 class DaskExecutor:
     """Trials as tasks on a Dask distributed cluster: an existing scheduler, or a LocalCluster of
-    ``local_workers`` single-threaded worker processes. Each task still runs its trial in a child process."""
+    ``local_workers`` single-threaded worker processes. Each Dask worker runs its tasks' trials in
+    long-lived trial processes of its own (:func:`run_on_dask_worker`)."""
 
     def __init__(self, scheduler: str | None = None, local_workers: int | None = None) -> None:
         from distributed import Client, LocalCluster
@@ -146,7 +93,7 @@ class DaskExecutor:
                 ) -> Iterator[tuple[PlannedTrial, TrialResult | Lost]]:
         from distributed import as_completed as dask_completed
 
-        futures = {self.client.submit(run_isolated, job, limit_s, key=f"lpbench-{planned.key}-{time.time_ns()}",
+        futures = {self.client.submit(run_on_dask_worker, job, limit_s, key=f"lpbench-{planned.key}-{time.time_ns()}",
                                       pure=False): planned for planned, job in jobs}
         for future in dask_completed(futures):
             planned = futures[future]
@@ -159,6 +106,18 @@ class DaskExecutor:
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+
+@functools.cache
+def dask_worker_pool() -> WorkerPool:
+    """The trial processes of this (Dask worker) process. They end when it does: their stdin closes, or
+    they see their parent gone."""
+    return WorkerPool()
+
+
+def run_on_dask_worker(job: TrialJob, limit_s: float) -> TrialResult | Lost:
+    """A Dask task: ``job`` in one of the Dask worker's long-lived trial processes."""
+    return dask_worker_pool().run(job, limit_s)
 
 
 @dataclass(frozen=True)

@@ -46,6 +46,7 @@ class Registry:
         self.plugins = plugins
         self.failures: list[PluginFailure] = list(plugins.failures)
         self._by_kind: dict[Kind, dict[str, Registered]] = {kind: {} for kind in KINDS}
+        self._worlds: dict[str, World] = {}
         for kind in KINDS:
             self._collect(kind)
 
@@ -106,8 +107,11 @@ class Registry:
         return component
 
     def world(self, name: str) -> World:
-        """Load the world ``name``."""
-        return self.get("world", name).factory()
+        """The world ``name``, loaded on first use (a world is immutable; a trial process that runs many
+        trials reads its file once)."""
+        if name not in self._worlds:
+            self._worlds[name] = self.get("world", name).factory()
+        return self._worlds[name]
 
     def metric_values(self) -> dict[str, Any]:
         """Every metric value name with its unit and better-direction, for tables and reports."""

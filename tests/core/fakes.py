@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import sys
 import time
 
@@ -88,7 +89,8 @@ class StraightLine:
 
 
 class GoToGoal:
-    """Drives at the goal; its ``mode`` parameter makes it misbehave in chosen ways."""
+    """Drives at the goal; its ``mode`` parameter makes it misbehave in chosen ways (``exit`` and
+    ``sigkill`` end the process that runs the trial)."""
 
     def __init__(self, params, robot):
         self.mode, self.speed, self.calls = params["mode"], params["speed"], 0
@@ -107,6 +109,11 @@ class GoToGoal:
             time.sleep(0.3)
         if self.mode == "hang":
             time.sleep(3600)
+        if self.mode == "exit":
+            print("fake planner: exiting the process", file=sys.stderr, flush=True)
+            os._exit(3)
+        if self.mode == "sigkill":
+            os.kill(os.getpid(), signal.SIGKILL)
         if self.mode == "fail_once" and self.plans < 2:
             raise PlanningFailed("blocked")
         if self.mode == "fail":
@@ -120,8 +127,11 @@ class GoToGoal:
         return Twist(self.speed if abs(err) < 0.5 else 0.0, max(-1.5, min(1.5, 2.0 * err)))
 
     def diagnostics(self):
-        return {"calls": float(self.calls), "blas_threads": float(os.environ.get("OPENBLAS_NUM_THREADS", "nan")),
-                "omp_threads": float(os.environ.get("OMP_NUM_THREADS", "nan"))}
+        values = {"calls": float(self.calls), "blas_threads": float(os.environ.get("OPENBLAS_NUM_THREADS", "nan")),
+                  "omp_threads": float(os.environ.get("OMP_NUM_THREADS", "nan"))}
+        if self.mode == "pid":  # drives as "ok" does, and tells which process ran the trial
+            values["pid"] = float(os.getpid())
+        return values
 
 
 class TravelledX:
