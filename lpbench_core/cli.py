@@ -15,7 +15,6 @@ from typing import Any
 
 import click
 import numpy as np
-from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
@@ -97,7 +96,7 @@ def plugins(as_json: bool, plugin_modules: tuple[str, ...]) -> None:
             status, text = ("ok", entry["description"]) if not entry["error"] else (
                 "[bold red]broken[/]", f"cannot import its code: {escape(entry['error'])}")
             table.add_row(kind_label(kind), entry["name"], entry["distribution"], entry["version"], status, text)
-    _console().print(table)
+    make_console().print(table)
 
 
 @cli.command()
@@ -124,7 +123,7 @@ def worlds(as_json: bool) -> None:
     for w in data:
         tasks = ", ".join(f"{t['name']} ({t['route_length']} m)" for t in w["tasks"])
         table.add_row(w["name"], ", ".join(w["variants"]), tasks, w["description"])
-    _console().print(table)
+    make_console().print(table)
 
 
 def trial_summary(record: TrialRecord) -> dict[str, Any]:
@@ -227,7 +226,7 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
         table = Table("metric", "value")
         for name, value in summary["metrics"].items():
             table.add_row(name, "—" if value is None else f"{value:.4g}")
-        _console().print(table)
+        make_console().print(table)
     for note in summary["metric_errors"]:
         click.echo(f"lpbench: warning: {note}", err=True)
     if record.outcome.outcome is Outcome.ERROR:
@@ -266,8 +265,9 @@ def run(campaign: Path | None, out: Path, resume: bool, extend: bool, workers: i
         raise click.UsageError("--scheduler and --dask-local exclude each other")
     registry = _registry(plugin_modules)
     spec = load_campaign(campaign, registry, planners, max_trials)
-    chosen_metrics(metrics, every_metric, registry.metric_values(), registry.metric_values())  # fail before running
-    console = _console(stderr=True)
+    values = registry.metric_values()
+    chosen_metrics(metrics, every_metric, values, values)  # an unknown --metric fails before any trial runs
+    console = make_console(stderr=True)
     claim = Claim.of_campaign(spec)
     resume = resume or extend
     with ResultsStore(out) as store:
@@ -299,7 +299,7 @@ def run(campaign: Path | None, out: Path, resume: bool, extend: bool, workers: i
                   f"{len(spec.trials)} in the campaign; results in {out / results.DB_NAME}")
     _print_summary(out, registry, metrics, every_metric)
     if not no_report:
-        print_report_line(_console(), _build_report(out, registry))
+        print_report_line(make_console(), _build_report(out, registry))
 
 
 def _build_report(folder: Path, registry: Registry, out: Path | None = None) -> Path:
@@ -318,11 +318,6 @@ def report(folder: Path, out: Path | None) -> None:
     click.echo(_build_report(folder, _registry(), out))
 
 
-def _console(stderr: bool = False) -> Console:
-    """A console as wide as the terminal, or of a fixed width when output goes to a file or a pipe."""
-    return make_console(stderr)
-
-
 def _print_summary(folder: Path, registry: Registry, metrics: tuple[str, ...], every_metric: bool,
                    as_json: bool = False) -> None:
     values = registry.metric_values()
@@ -333,7 +328,7 @@ def _print_summary(folder: Path, registry: Registry, metrics: tuple[str, ...], e
     elif summary.empty:
         click.echo("no trials stored")
     else:
-        print_summary(_console(), summary, values)
+        print_summary(make_console(), summary, values)
 
 
 @cli.command()
@@ -345,7 +340,7 @@ def show(folder: Path, metrics: tuple[str, ...], every_metric: bool, as_json: bo
     _print_summary(folder, _registry(), metrics, every_metric, as_json)
     report = folder / results.REPORT_NAME
     if report.exists() and not as_json:
-        print_report_line(_console(), report)
+        print_report_line(make_console(), report)
 
 
 @cli.command()

@@ -89,12 +89,16 @@ class TrialLoop:
         self.path: Path | None = None
         self.pending: deque[tuple[float, Twist]] = deque()
 
-    def sensed_points(self, obs: Observation) -> np.ndarray:
-        """Scan returns in ``map``, less those within :data:`FOOTPRINT_CLEARING` of the footprint: the robot
-        stands there, so they are noise or the robot itself (as a costmap clears the robot's footprint)."""
+    def returns_outside(self, obs: Observation) -> np.ndarray:
+        """Scan returns (N, 2) in ``base_link``, less those within :data:`FOOTPRINT_CLEARING` of the
+        footprint: the robot stands there, so they are noise or the robot itself (as a costmap clears the
+        robot's footprint)."""
         local = obs.scan_points()
-        outside = ~self.robot.footprint.contains(local, FOOTPRINT_CLEARING)
-        return obs.pose.transform_points(local[outside])
+        return local[~self.robot.footprint.contains(local, FOOTPRINT_CLEARING)]
+
+    def sensed_points(self, obs: Observation) -> np.ndarray:
+        """:meth:`returns_outside` in ``map``."""
+        return obs.pose.transform_points(self.returns_outside(obs))
 
     def plan_initial(self, obs: Observation) -> None:
         """The path the trial sets out on: with ``initial_path: scenario`` planned from the task's start
@@ -142,9 +146,8 @@ class TrialLoop:
                 reason = f"global planner: {exc.reason}"
 
     def scan_points(self) -> np.ndarray:
-        """Current scan returns (N, 2) in ``base_link``, less the robot's own outline (for recoveries)."""
-        local = self.sim.observe().scan_points()
-        return local[~self.robot.footprint.contains(local, FOOTPRINT_CLEARING)]
+        """The current scan's :meth:`returns_outside` (for recoveries)."""
+        return self.returns_outside(self.sim.observe())
 
     def drive(self, cmd: Twist) -> None:
         """Command ``cmd`` for one control period, recorded as a cycle that took no planner time."""
