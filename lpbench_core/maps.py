@@ -7,6 +7,7 @@ The grid is row-major with row ``i``, column ``j`` covering the square whose low
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -77,6 +78,18 @@ class KnownMap:
         out = np.ones(len(i), dtype=bool)
         out[inside] = self.grid[i[inside], j[inside]] >= OCCUPIED
         return out
+
+    def outline_points(self, spacing: float) -> FloatArray:
+        """Points (N, 2) in ``map`` at most ``spacing`` (m) apart along the floor outline of every obstacle
+        on the map, corners included."""
+        pieces = [np.empty((0, 2))]
+        for obstacle in self.obstacles:
+            corners = obstacle.outline()
+            ends = np.roll(corners, -1, axis=0)
+            for a, b in zip(corners, ends):
+                count = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing))
+                pieces.append(a + np.linspace(0.0, 1.0, count, endpoint=False)[:, None] * (b - a))
+        return np.vstack(pieces)
 
     def with_points(self, points: FloatArray) -> KnownMap:
         """This map with sensed obstacle points (N, 2, map frame) marked occupied, for replanning."""

@@ -2,21 +2,24 @@
 
 As nav2's navigation behaviour tree does, each failure runs the next behaviour of the run setting
 ``recoveries`` (round robin), and the runner then plans anew from where the robot is. The behaviours
-move the robot only where its current laser scan shows room for the whole footprint along the motion,
-as nav2's behaviours check their motion against the local costmap:
+move the robot only where there is room for the whole footprint along the motion, among what the robot
+knows lies around it: its current laser scan and the obstacles on its map (as nav2's behaviours check
+their motion against the local costmap, which holds both). A scan alone is too sparse for this: a corner
+seen edge-on, or a rack end between two beams, has no return near it, and a turn would sweep into it.
 
 - ``clear_costmap``: the local planner starts afresh on the current path (``set_plan`` again: stateful
   critics and what it has accumulated are dropped), as nav2's ClearLocalCostmap;
 - ``escape``: drive a gentle arc (radius 1 m or more), forwards or backwards, away from what is near
-  until there is room to turn on the spot (within ``escape_distance``); frees a robot parked alongside a
+  until there is room to turn on the spot with :data:`ESCAPE_MARGIN` to spare (within
+  ``escape_distance``); frees a robot parked alongside a
   wall, where a turn on the spot would swing a corner into it and backing up straight stays as close;
 - ``spin``: turn on the spot by ``spin_angle`` towards the free side, as nav2's Spin;
 - ``wait``: stand still for ``wait_time`` (moving obstacles may clear), as nav2's Wait;
 - ``back_up``: drive straight back ``backup_distance`` at ``backup_speed``, as nav2's BackUp.
 
 A behaviour that finds no room does nothing and says so; every one is recorded in the trace (what, when,
-why, and what it did). Frames: scan points in ``base_link`` at the start of the behaviour; twists in
-``base_link`` (m/s, rad/s); times in sim seconds.
+why, and what it did); one the trial ends during is recorded too. Frames: obstacle points in
+``base_link`` at the start of the behaviour; twists in ``base_link`` (m/s, rad/s); times in sim seconds.
 """
 
 from __future__ import annotations
@@ -31,6 +34,11 @@ from .geometry import FloatArray, Footprint, Pose2D, Twist
 
 COLLISION_MARGIN = 0.03
 """Room (m) a behaviour keeps between the footprint and every scan return along its motion."""
+
+ESCAPE_MARGIN = 0.1
+"""Room (m) ``escape`` leaves for the turn on the spot it makes possible: more than a motion keeps, so that
+a local planner on a 0.05 m costmap (whose cells reach up to 0.07 m beyond the points that mark them),
+and the next scan's noise, find the turn free too."""
 
 MOTION_STEP = 0.02
 """Spacing (m along the motion, or rad of turn at the circumscribed radius) of the poses a motion is
@@ -56,13 +64,15 @@ class RecoveryRecord:
 
 
 class Body(Protocol):
-    """What a behaviour needs of the trial: the robot's footprint, its current scan, and a way to drive."""
+    """What a behaviour needs of the trial: the robot's footprint, what lies around it, and a way to drive."""
 
     footprint: Footprint
     control_period: float
 
-    def scan_points(self) -> FloatArray:
-        """Current scan returns (N, 2) in ``base_link`` (m), the robot's own outline left out."""
+    def obstacle_points(self, within: float) -> FloatArray:
+        """What the robot knows lies within ``within`` (m) of its centre, as points (N, 2) in ``base_link``
+        (m): the current scan's returns (the robot's own outline left out) and points along the outlines
+        of the obstacles on its map, at the localised pose."""
 
     def drive(self, cmd: Twist) -> None:
         """Command ``cmd`` for one control period (recorded as a cycle; a contact ends the trial)."""
@@ -145,8 +155,13 @@ def wait(body: Body, settings: RecoverySettings) -> str:
     return f"waited {settings.wait_time:g} s"
 
 
+def _within(body: Body, travel: float) -> float:
+    """How far (m) from the centre a point can matter to a motion of ``travel`` m."""
+    return travel + body.footprint.circumscribed_radius + COLLISION_MARGIN
+
+
 def spin(body: Body, settings: RecoverySettings) -> str:
-    points = body.scan_points()
+    points = body.obstacle_points(_within(body, 0.0))
     duration = settings.spin_angle / settings.spin_speed
     reach = body.footprint.circumscribed_radius
     for sign, side in ((1.0, "left"), (-1.0, "right")):
@@ -160,7 +175,8 @@ def spin(body: Body, settings: RecoverySettings) -> str:
 def back_up(body: Body, settings: RecoverySettings) -> str:
     cmd = Twist(-settings.backup_speed, 0.0)
     duration = settings.backup_distance / settings.backup_speed
-    if not motion_is_free(body.footprint, body.scan_points(), arc_poses(cmd, duration)):
+    points = body.obstacle_points(_within(body, settings.backup_distance))
+    if not motion_is_free(body.footprint, points, arc_poses(cmd, duration)):
         raise RecoveryFailed(f"no room to back up {settings.backup_distance:g} m")
     _drive_for(body, cmd, duration)
     return f"backed up {settings.backup_distance:g} m"
@@ -177,9 +193,9 @@ def escape(body: Body, settings: RecoverySettings) -> str:
     """Of the gentle arcs forwards and backwards (:data:`ESCAPE_CURVATURES`), drive the shortest stretch,
     within ``escape_distance``, that ends where the robot has room to turn on the spot; where none does,
     the stretch that ends with the most clearance, if that gains any."""
-    points = body.scan_points()
+    points = body.obstacle_points(_within(body, settings.escape_distance))
     here = clearance(body.footprint, points, Pose2D(0.0, 0.0))
-    if room_to_turn(body.footprint, points, Pose2D(0.0, 0.0)):
+    if room_to_turn(body.footprint, points, Pose2D(0.0, 0.0), ESCAPE_MARGIN):
         raise RecoveryFailed("there is room to turn on the spot already")
     duration = settings.escape_distance / settings.escape_speed
     turning: tuple[float, Twist] | None = None  # shortest stretch (s) that ends with room to turn
@@ -192,7 +208,7 @@ def escape(body: Body, settings: RecoverySettings) -> str:
                 if not motion_is_free(body.footprint, points, [pose]):
                     break
                 elapsed = duration * k / len(poses)
-                if room_to_turn(body.footprint, points, pose):
+                if room_to_turn(body.footprint, points, pose, ESCAPE_MARGIN):
                     if turning is None or elapsed < turning[0] - 1e-9:
                         turning = (elapsed, cmd)
                     break
@@ -210,7 +226,7 @@ def escape(body: Body, settings: RecoverySettings) -> str:
     _drive_for(body, cmd, elapsed)
     way = "forwards" if cmd.vx > 0 else "backwards"
     shape = f"on a {abs(cmd.vx / cmd.wz):.1f} m radius arc" if cmd.wz else "straight"
-    after = clearance(body.footprint, body.scan_points(), Pose2D(0.0, 0.0))
+    after = clearance(body.footprint, body.obstacle_points(_within(body, settings.escape_distance)), Pose2D(0.0, 0.0))
     return f"drove {elapsed * settings.escape_speed:.2f} m {way} {shape} to {aim}: clearance {here:.2f} -> {after:.2f} m"
 
 

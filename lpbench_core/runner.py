@@ -24,7 +24,7 @@ from .maps import KnownMap
 from .observation import GroundTruth, Observation
 from .outcome import Outcome, TrialOutcome
 from .provenance import component_origins, package_versions, trial_versions
-from .recoveries import RecoveryRecord, run_recovery
+from .recoveries import MOTION_STEP, RecoveryRecord, run_recovery
 from .registry import Registry, kind_label
 from .robot import RobotModel, load_robot
 from .scenario import ComponentConfig, RunSettings, Scenario
@@ -51,6 +51,10 @@ def due(t: float, last: float, rate: float) -> bool:
     """Whether something done at ``rate`` (Hz), last at ``last`` (s), is due at ``t`` (s); sums of control
     periods fall short of whole periods by rounding, which the tolerance absorbs."""
     return t - last >= 1.0 / rate - 1e-9
+
+
+REST_SPEED = 0.01
+"""Odometry speeds (m/s, rad/s) under which the base counts as at rest before a recovery."""
 
 
 class TrialEnded(Exception):
@@ -88,6 +92,7 @@ class TrialLoop:
         self.last_check_t = -math.inf
         self.path: Path | None = None
         self.pending: deque[tuple[float, Twist]] = deque()
+        self._map_outlines: np.ndarray | None = None
 
     def returns_outside(self, obs: Observation) -> np.ndarray:
         """Scan returns (N, 2) in ``base_link``, less those within :data:`FOOTPRINT_CLEARING` of the
@@ -134,8 +139,13 @@ class TrialLoop:
             step = f"replan: {reason}"
             if s.recoveries:
                 name = s.recoveries[self.failures % len(s.recoveries)]
+                self.come_to_rest()
                 t = self.sim.time
-                result = run_recovery(name, self, s)
+                try:
+                    result = run_recovery(name, self, s)
+                except TrialEnded as ended:
+                    self.recoveries.append(RecoveryRecord(t, self.sim.time, name, reason, f"ended the trial: {ended}"))
+                    raise
                 self.recoveries.append(RecoveryRecord(t, self.sim.time, name, reason, result))
                 step = f"replan after {name}: {reason}"
             self.failures += 1
@@ -145,9 +155,27 @@ class TrialLoop:
             except PlanningFailed as exc:
                 reason = f"global planner: {exc.reason}"
 
-    def scan_points(self) -> np.ndarray:
-        """The current scan's :meth:`returns_outside` (for recoveries)."""
-        return self.returns_outside(self.sim.observe())
+    def come_to_rest(self) -> None:
+        """Command a stop until odometry shows the base at rest (as nav2's controller server zeroes the
+        velocity when its controller fails), so that a recovery plans its motion from where the robot
+        stands; for at most as long as braking from top speed takes, and one period more."""
+        limits = self.robot.limits
+        braking = max(limits.max_vel_x / -limits.decel_lim_x, limits.max_vel_theta / limits.acc_lim_theta)
+        for _ in range(math.ceil(braking / self.control_period) + 1):
+            velocity = self.sim.observe().velocity
+            if abs(velocity.vx) < REST_SPEED and abs(velocity.wz) < REST_SPEED:
+                return
+            self.drive(Twist())
+
+    def obstacle_points(self, within: float) -> np.ndarray:
+        """The current scan's :meth:`returns_outside` and the map's obstacle outlines (every
+        :data:`~lpbench_core.recoveries.MOTION_STEP`), those within ``within`` (m) of the localised pose,
+        in ``base_link`` (for recoveries)."""
+        obs = self.sim.observe()
+        if self._map_outlines is None:
+            self._map_outlines = self.known.outline_points(MOTION_STEP)
+        points = np.vstack([self.returns_outside(obs), obs.pose.inverse().transform_points(self._map_outlines)])
+        return points[np.hypot(points[:, 0], points[:, 1]) <= within]
 
     def drive(self, cmd: Twist) -> None:
         """Command ``cmd`` for one control period, recorded as a cycle that took no planner time."""
@@ -196,8 +224,10 @@ class TrialLoop:
         return gt
 
     def command(self, obs: Observation) -> tuple[Twist, float]:
-        """The local planner's command and its compute time (s); faults end the trial."""
-        started = time.perf_counter()
+        """The local planner's command and its compute time (wall s); faults end the trial, and so does a call
+        that takes more than ``planner_budget`` s of CPU time (a runaway planner: CPU time, unlike wall time,
+        does not grow when other jobs share the machine, so a busy machine ends no trial)."""
+        started, cpu_started = time.perf_counter(), time.process_time()
         try:
             cmd = self.lp.compute(obs)
         except PlanningFailed as exc:
@@ -211,10 +241,11 @@ class TrialLoop:
             raise TrialEnded(Outcome.ERROR, f"local planner returned {type(cmd).__name__}, not a Twist")
         if not cmd.is_finite():
             raise TrialEnded(Outcome.ERROR, f"local planner returned a non-finite command {cmd}")
-        if elapsed > self.settings.planner_budget:
+        cpu = time.process_time() - cpu_started
+        if cpu > self.settings.planner_budget:
             raise TrialEnded(
                 Outcome.ERROR,
-                f"local planner took {elapsed:.3f} s, over its budget of {self.settings.planner_budget} s",
+                f"local planner took {cpu:.3f} s of CPU time, over its budget of {self.settings.planner_budget} s",
             )
         return cmd, elapsed
 

@@ -30,7 +30,8 @@ class RunSettings:
     - ``progress_window``/``progress_distance``: a base that moves less than ``progress_distance`` (m) in
       ``progress_window`` seconds makes no progress, which counts as a local-planner failure (as nav2's
       progress checker does): the runner replans, unless ``replan`` is ``never``.
-    - ``planner_budget``: wall seconds one local-planner call may take.
+    - ``planner_budget``: CPU seconds one local-planner call may take (the trial process's CPU time, so
+      that other jobs on the machine cannot end a trial).
     - ``replan``: ``never``; ``on_failure`` (when the local planner finds no command); ``on_blocked``
       (on failure, and when a check every ``1/path_check_rate`` s finds a scan return closer to the path
       ahead than the footprint's inscribed radius, as nav2's IsPathValid finds inscribed cost on it; a
@@ -115,7 +116,7 @@ SETTINGS = Fields({
     "stuck_distance": Key(POSITIVE, "m"),
     "progress_window": Key(POSITIVE, "s; less than progress_distance in that time is a failure (a recovery)"),
     "progress_distance": Key(POSITIVE, "m (nav2's progress checker)"),
-    "planner_budget": Key(POSITIVE, "wall s one local-planner call may take"),
+    "planner_budget": Key(POSITIVE, "CPU s one local-planner call may take"),
     "replan": Key(Text(choices=REPLAN_POLICIES), "when the runner replans"),
     "replan_rate": Key(POSITIVE, "Hz, with replan: rate"),
     "path_check_rate": Key(POSITIVE, "Hz, with replan: on_blocked"),

@@ -105,8 +105,10 @@ class GoToGoal:
             raise RuntimeError("boom")
         if self.mode == "nan":
             return Twist(float("nan"), 0.0)
-        if self.mode == "sleep":
-            time.sleep(0.3)
+        if self.mode == "busy":  # 0.3 s of CPU time, however long that takes on a shared machine
+            cpu_started = time.process_time()
+            while time.process_time() - cpu_started < 0.3:
+                pass
         if self.mode == "hang":
             time.sleep(3600)
         if self.mode == "exit":
@@ -148,7 +150,9 @@ LINE = parse_world({
     "obstacles": [{"id": "post", "center": [5.0, 2.5], "size": [0.2, 0.2, 1.0]}],
     "tasks": [{"name": "main", "start": [0, 0, 0], "goal": [6, 0, 0]},
               {"name": "far", "start": [0, 0, 0], "goal": [10, 0, 0]}],
-    "variants": {"wall": {"add": [{"id": "wall", "center": [3.0, 0.0], "size": [0.2, 6.0, 1.0]}]}},
+    "variants": {"wall": {"add": [{"id": "wall", "center": [3.0, 0.0], "size": [0.2, 6.0, 1.0]}]},
+                 # unmapped, and under the footprint at the start: the scan clears it as the robot itself
+                 "underfoot": {"add": [{"id": "stone", "center": [-0.2, 0.0], "size": [0.04, 0.04, 0.1]}]}},
 })
 
 

@@ -25,7 +25,7 @@ def wall(x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
 
 
 class Body:
-    """A robot that moves exactly as commanded among fixed points, seeing every point within 10 m."""
+    """A robot that moves exactly as commanded among fixed points, knowing every one of them."""
 
     footprint = FOOTPRINT
     control_period = 0.05
@@ -33,20 +33,20 @@ class Body:
     def __init__(self, points: np.ndarray, pose: Pose2D = Pose2D(0.0, 0.0, 0.0)) -> None:
         self.points, self.pose, self.cycles, self.resets = points, pose, [], 0
 
-    def scan_points(self) -> np.ndarray:
+    def obstacle_points(self, within: float = math.inf) -> np.ndarray:
         local = self.pose.inverse().transform_points(self.points)
-        return local[np.linalg.norm(local, axis=1) < 10.0]
+        return local[np.linalg.norm(local, axis=1) <= within]
 
     def drive(self, cmd: Twist) -> None:
         self.cycles.append(cmd)
         self.pose = self.pose.compose(arc_poses(cmd, self.control_period)[-1])
-        assert not FOOTPRINT.contains(self.scan_points()).any(), f"the footprint hit a wall at {self.pose}"
+        assert not FOOTPRINT.contains(self.obstacle_points()).any(), f"the footprint hit a wall at {self.pose}"
 
     def reset_local_planner(self) -> None:
         self.resets += 1
 
     def clearance(self) -> float:
-        return clearance(FOOTPRINT, self.scan_points(), Pose2D(0.0, 0.0))
+        return clearance(FOOTPRINT, self.obstacle_points(), Pose2D(0.0, 0.0))
 
 
 GAP = 0.1
@@ -76,11 +76,12 @@ def test_escape_frees_the_robot_alongside_a_wall_so_that_it_can_turn():
     body = alongside_a_wall()
     result = run_recovery("escape", body, SETTINGS)
     # A 1 m arc would swing the rear corner 0.078 m towards the wall (more than the 0.1 m gap less the
-    # margin); a 2 m one swings it 0.044 m and gives room to turn once the centre is 0.567 m off the wall:
-    # 1 - cos(theta) = (0.567 - 0.393) / 2 m, i.e. after 2 m * 0.419 rad = 0.84 m.
-    assert result.startswith("drove 0.8") and "forwards on a 2.0 m radius arc to room to turn" in result, result
-    assert HALF_WIDTH + GAP - body.pose.y > FOOTPRINT.circumscribed_radius + 0.03
-    assert body.pose.y == pytest.approx(-(FOOTPRINT.circumscribed_radius + 0.03 - HALF_WIDTH - GAP), abs=0.01)
+    # 0.03 m a motion keeps); a 2 m one swings it 0.044 m and gives room to turn, with the escape's 0.1 m
+    # to spare, once the centre is 0.637 m off the wall: 1 - cos(theta) = (0.637 - 0.393) / 2 m, i.e.
+    # after 2 m * 0.4985 rad = 0.997 m, so at the checked pose (every 0.02 m) of 1.00 m.
+    assert result.startswith("drove 1.00") and "forwards on a 2.0 m radius arc to room to turn" in result, result
+    assert HALF_WIDTH + GAP - body.pose.y > FOOTPRINT.circumscribed_radius + 0.1
+    assert body.pose.y == pytest.approx(-(FOOTPRINT.circumscribed_radius + 0.1 - HALF_WIDTH - GAP), abs=0.01)
     assert run_recovery("spin", body, SETTINGS).startswith("turned 1.57 rad")
 
 

@@ -78,7 +78,7 @@ def test_standing_still_is_stuck(registry):
     [
         ("raise", Outcome.ERROR, "local planner 'gotogoal' raised RuntimeError: boom (at tests/core/fakes.py:"),
         ("nan", Outcome.ERROR, "non-finite command"),
-        ("sleep", Outcome.ERROR, "over its budget of 0.1 s"),
+        ("busy", Outcome.ERROR, "of CPU time, over its budget of 0.1 s"),
     ],
 )
 def test_planner_faults_end_the_trial_not_the_process(registry, mode, outcome, words):
@@ -105,6 +105,16 @@ def test_persistent_local_failure_runs_the_recoveries_in_turn_then_gives_up(regi
     assert len(trace.plans) == 8
     waited = next(r for r in trace.meta["recoveries"] if r["name"] == "wait")
     assert waited["t_end"] - waited["t"] == pytest.approx(1.05, abs=1e-6)  # 1 s, then a stop command
+
+
+def test_a_recovery_the_trial_ends_during_is_recorded(registry):
+    # backing up 0.3 m drives the centre onto the stone 0.2 m behind it, which nothing could see
+    trace = run_trial(scenario("fail", variant="underfoot", recoveries=["back_up"]), registry).trace
+    assert trace.outcome.outcome is Outcome.COLLISION
+    (record,) = trace.meta["recoveries"]
+    assert record["name"] == "back_up" and record["reason"] == "local planner: blocked"
+    assert record["result"] == f"ended the trial: {trace.outcome.message}"
+    assert record["t_end"] > record["t"]
 
 
 def test_without_recoveries_a_failure_only_replans(registry):

@@ -43,6 +43,21 @@ def test_shorthands_variants_and_the_known_map():
     assert w.variants["static"].add == ()
 
 
+def test_the_known_map_outlines_its_obstacles_as_points():
+    w = world()
+    known = KnownMap.from_obstacles(w.instance("static").mapped_obstacles[:1], w.bounds, 0.05)  # the wall
+    points = known.outline_points(0.03)
+    # 0.2 m sides in ceil(0.2 / 0.03) = 7 steps, 2 m sides in 67: every corner and no point twice
+    assert len(points) == 2 * 7 + 2 * 67 == len(np.unique(points.round(9), axis=0))
+    for corner in ([4.9, 2.0], [5.1, 2.0], [5.1, 4.0], [4.9, 4.0]):
+        assert np.isclose(points, corner).all(axis=1).any()
+    on_x_side = np.isclose(np.abs(points[:, 0] - 5.0), 0.1)
+    on_y_side = np.isclose(np.abs(points[:, 1] - 3.0), 1.0)
+    assert (on_x_side | on_y_side).all()
+    ordered = np.vstack([points, points[:1]])
+    assert np.linalg.norm(np.diff(ordered, axis=0), axis=1).max() <= 0.03
+
+
 def test_a_moving_obstacle_walks_its_waypoints_back_and_forth():
     walker = world().instance("moving").obstacles[-1]
     assert walker.moves and (walker.x, walker.y) == (1.0, 4.0)  # centre defaults to the first waypoint
