@@ -23,7 +23,8 @@ from . import __version__, checks, results
 from .campaign import MAX_TRIALS, load_campaign
 from .components import KINDS
 from .errors import DuplicateComponentError, UserError
-from .executor import DEFAULT_TRIAL_LIMIT_S, DaskExecutor, Executor, LocalExecutor, pending_trials, run_campaign
+from .executor import (DEFAULT_TRIAL_LIMIT_S, ClusterFault, DaskExecutor, Executor, LocalExecutor, pending_trials,
+                       run_campaign)
 from .outcome import Outcome
 from .params import parse_assignments, read_param_file
 from .registry import Registry, kind_label
@@ -380,7 +381,8 @@ def _terminate(signum: int, frame: object) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the CLI, turning user mistakes into one line on stderr and exit code 2, a store
-    that refused a write into one line and exit code 1, and SIGINT and SIGTERM into 130 and 143."""
+    that refused a write or a Dask cluster that stopped running the trials into one line and exit code 1,
+    and SIGINT and SIGTERM into 130 and 143."""
     signal.signal(signal.SIGTERM, _terminate)
     try:
         cli.main(args=argv, prog_name="lpbench", standalone_mode=False)
@@ -397,6 +399,6 @@ def main(argv: list[str] | None = None) -> None:
     except (UserError, DuplicateComponentError) as exc:
         click.echo(f"lpbench: error: {exc}", err=True)
         sys.exit(EXIT_USAGE)
-    except StoreWriteError as exc:
+    except (StoreWriteError, ClusterFault) as exc:
         click.echo(f"lpbench: error: {exc}; the trials stored before it are kept", err=True)
         sys.exit(1)

@@ -6,9 +6,10 @@ transaction per trial, as each trial ends; trials already stored are skipped (re
 from __future__ import annotations
 
 import functools
+import logging
 import os
 import time
-from concurrent.futures import Future, ThreadPoolExecutor, as_completed
+from concurrent.futures import CancelledError, Future, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Protocol
 
@@ -70,10 +71,21 @@ class LocalExecutor:
         self._processes.close()
 
 
+class ClusterFault(Exception):
+    """The Dask cluster stopped running the campaign: its scheduler went away, or a worker could not run a
+    trial's task (a fault of the run, not of a trial). What was stored before it is intact."""
+
+
+def _first_line(exc: BaseException) -> str:
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else "no message"
+
+
 class DaskExecutor:
     """Trials as tasks on a Dask distributed cluster: an existing scheduler, or a LocalCluster of
     ``local_workers`` single-threaded worker processes. Each Dask worker runs its tasks' trials in
-    long-lived trial processes of its own (:func:`run_on_dask_worker`)."""
+    long-lived trial processes of its own (:func:`run_on_dask_worker`). Connecting to a scheduler waits
+    at most Dask's ``distributed.comm.timeouts.connect`` (30 s unless configured)."""
 
     def __init__(self, scheduler: str | None = None, local_workers: int | None = None) -> None:
         from distributed import Client, LocalCluster
@@ -81,7 +93,9 @@ class DaskExecutor:
         self._cluster = None
         if scheduler:
             try:
-                self.client = Client(scheduler, timeout="10s")
+                self.client = Client(scheduler)
+            except ValueError as exc:  # not an address: no port, an unknown scheme
+                raise UserError(f"--scheduler {scheduler!r}: {exc}") from None
             except OSError as exc:
                 raise UserError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
         else:
@@ -91,6 +105,7 @@ class DaskExecutor:
 
     def results(self, jobs: list[tuple[PlannedTrial, TrialJob]], limit_s: float
                 ) -> Iterator[tuple[PlannedTrial, TrialResult | Lost]]:
+        from distributed import KilledWorker
         from distributed import as_completed as dask_completed
 
         futures = {self.client.submit(run_on_dask_worker, job, limit_s, key=f"lpbench-{planned.key}-{time.time_ns()}",
@@ -98,12 +113,27 @@ class DaskExecutor:
         for future in dask_completed(futures):
             planned = futures[future]
             try:
-                yield planned, future.result()
-            except Exception as exc:  # a lost worker: the task's result never came back
-                yield planned, Lost(f"dask task failed: {type(exc).__name__}: {exc}", 0.0)
+                outcome = future.result()
+            except KilledWorker as exc:  # the workers that ran it died, as often as Dask allows: a lost trial
+                outcome = Lost(f"dask task failed: {type(exc).__name__}: {exc}", 0.0)
+            except CancelledError as exc:  # the scheduler is gone (or cancelled it): no fault of the trial
+                raise ClusterFault(f"the Dask scheduler at {self.client.scheduler.address} dropped trial "
+                                   f"{planned.key} ({getattr(exc, 'reason', 'cancelled')})") from None
+            except Exception as exc:  # the task raised outside its trial process: the worker is not fit to run trials
+                raise ClusterFault(f"a Dask worker could not run trial {planned.key}: {type(exc).__name__}: "
+                                   f"{_first_line(exc)}") from None
+            yield planned, outcome
 
     def close(self) -> None:
-        self.client.close()
+        """Close the client (and the LocalCluster). A client still trying to reconnect to a lost scheduler
+        logs the attempt it cancels with a traceback; that log is muted while it closes."""
+        client_log = logging.getLogger("distributed.client")
+        level = client_log.level
+        client_log.setLevel(logging.CRITICAL)
+        try:
+            self.client.close()
+        finally:
+            client_log.setLevel(level)
         if self._cluster is not None:
             self._cluster.close()
 
