@@ -1,0 +1,111 @@
+"""Two terms of the band's objective, with real IPOPT solves of the band problem: the via-point term
+(``weight_viapoint * |p_j - via_j|²``) and the car-like turning-radius term
+(``weight_kinematics_turning_radius * max(0, min_turning_radius |dth| - |d|)²``). Each is checked as a
+value (the objective at the initial band, with the term and without) and as behaviour (what the optimised
+band does with it and without it)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from lpbench_core.robot import RobotModel
+from lpbench_teb.band import Band
+from lpbench_teb.config import DEFAULTS
+from lpbench_teb.plugin import make_teb
+from lpbench_teb.problem import ProblemSpec, Solution, band_problem
+
+SIZE = 11
+"""Poses per band: ten 0.3 s intervals."""
+RADIUS = 1.5
+"""m: the minimum turning radius, that of the quarter circle from the start to :data:`CORNER`."""
+CORNER = (RADIUS, RADIUS, math.pi / 2)
+"""A goal a quarter turn to the left: the quarter circle of radius :data:`RADIUS` reaches it."""
+ARC_HEIGHT = 0.8
+"""m the via-points' arc rises above the straight line from (0, 0) to (3, 0)."""
+
+
+def spec_of(robot: RobotModel, **params: Any) -> ProblemSpec:
+    """The problem spec of a TEB planner with ``params`` (bands of :data:`SIZE` poses only, so building it
+    compiles one problem)."""
+    return make_teb({**DEFAULTS, "min_samples": SIZE, "max_samples": SIZE, **params}, robot).spec
+
+
+def straight_band(goal: tuple[float, float, float]) -> Band:
+    """Poses evenly from (0, 0, 0) to ``goal``, heading included, 0.3 s apart."""
+    return Band(np.linspace([0.0, 0.0, 0.0], goal, SIZE), np.full(SIZE - 1, 0.3))
+
+
+def solve(spec: ProblemSpec, band: Band, via: np.ndarray | None = None) -> Solution:
+    """``band`` optimised from rest to a stop, with no obstacle near (every obstacle point 1 km away) and
+    a via-point on every inner pose when ``via`` (SIZE-2, 2) is given."""
+    inner = SIZE - 2
+    far = np.full((inner, spec.obstacles_per_pose, 2), 1e3)
+    targets, on = (np.zeros((inner, 2)), np.zeros(inner)) if via is None else (via, np.ones(inner))
+    return band_problem(spec, SIZE).solve(band, (0.0, 0.0), True, far, targets, on)
+
+
+def initial_cost(spec: ProblemSpec, band: Band, via: np.ndarray | None = None) -> float:
+    """The objective at ``band`` itself: IPOPT stopped before its first iteration."""
+    return solve(dataclasses.replace(spec, max_iter=0), band, via).cost
+
+
+def arc_via_points(band: Band) -> np.ndarray:
+    """A via-point above each inner pose of a straight band along x from 0 to 3 m, on the arc
+    y = ARC_HEIGHT sin(pi x / 3)."""
+    x = band.poses[1:-1, 0]
+    return np.column_stack([x, ARC_HEIGHT * np.sin(math.pi * x / 3.0)])
+
+
+def turning_radii(band: Band) -> np.ndarray:
+    """Per interval: the distance covered over the heading turned (m), as the turning-radius term sees it."""
+    d = np.hypot(*np.diff(band.poses[:, :2], axis=0).T)
+    return d / np.abs(np.diff(band.poses[:, 2]))
+
+
+def test_the_via_point_term_is_its_weight_times_the_squared_distances(robot):
+    spec = spec_of(robot, weight_viapoint=2.5)
+    band = straight_band((3.0, 0.0, 0.0))
+    via = arc_via_points(band)
+    expected = 2.5 * float(np.sum((band.poses[1:-1, :2] - via) ** 2))  # the band lies on y = 0
+    assert initial_cost(spec, band, via) - initial_cost(spec, band) == pytest.approx(expected, rel=1e-9)
+
+
+def test_via_points_pull_the_band_off_its_straight_line(robot):
+    spec = spec_of(robot, weight_viapoint=10.0, no_inner_iterations=100)
+    band = straight_band((3.0, 0.0, 0.0))
+    # Without via-points the straight band from rest to rest along its own heading is already optimal.
+    free = solve(spec, band).band
+    assert np.abs(free.poses[:, 1]).max() < 1e-6
+    # With them it bends up to their arc: following it costs some time only, against a weight ten times
+    # the time cost's; it gets up to at least 90 % of the arc's height.
+    pulled = solve(spec, band, arc_via_points(band)).band
+    assert pulled.poses[:, 1].max() >= 0.9 * ARC_HEIGHT
+    middle = SIZE // 2
+    assert pulled.poses[middle, :2] == pytest.approx([1.5, ARC_HEIGHT], abs=0.05)
+
+
+def test_the_turning_radius_term_penalises_turns_tighter_than_the_minimum_radius(robot):
+    band = straight_band(CORNER)
+    car, free = spec_of(robot, min_turning_radius=RADIUS), spec_of(robot)
+    # The straight band covers |d| = 1.5 sqrt(2) / 10 = 0.212 m per interval while turning pi / 20 rad, for
+    # which a car needs 1.5 pi / 20 = 0.236 m: every interval falls short by 0.0235 m.
+    d = math.hypot(RADIUS, RADIUS) / (SIZE - 1)
+    dth = (math.pi / 2) / (SIZE - 1)
+    expected = DEFAULTS["weight_kinematics_turning_radius"] * (SIZE - 1) * (RADIUS * dth - d) ** 2
+    assert initial_cost(car, band) - initial_cost(free, band) == pytest.approx(expected, rel=1e-6)
+
+
+def test_a_car_like_band_turns_no_tighter_than_the_minimum_radius(robot):
+    band = straight_band(CORNER)
+    tight = solve(spec_of(robot, no_inner_iterations=100), band)
+    assert turning_radii(tight.band).min() < 0.5 * RADIUS  # the time-optimal band turns sharply near its ends
+    car = solve(spec_of(robot, min_turning_radius=RADIUS, weight_kinematics_turning_radius=10.0,
+                        no_inner_iterations=100), band)
+    # The quarter circle of radius RADIUS reaches the goal turning at exactly that radius: with the term
+    # weighted well above the time cost the band keeps to it, within the 5 % a shorter time buys.
+    assert turning_radii(car.band).min() >= 0.95 * RADIUS
