@@ -5,7 +5,6 @@ worker that dies costs its trial, stored as an error, and the run goes on. Real 
 from __future__ import annotations
 
 import os
-from pathlib import Path
 from typing import Any
 
 import dask
@@ -21,17 +20,11 @@ from lpbench_core.runner import TrialResult
 from lpbench_core.worker import TrialJob, registry_for
 from lpbench_core.workers import Lost, TrialProcess
 
+from .test_campaigns import importable_fakes  # noqa: F401 - an autouse fixture: trial processes import the in-test plugins
+
 MODULES = ("tests.core.fakes", "tests.core.dying")
 GENEROUS_LIMIT_S = 600.0
 """A limit no trial here reaches unless it hangs."""
-
-
-@pytest.fixture(autouse=True)
-def importable_fakes(monkeypatch):
-    """Trial processes (and Dask workers) import the in-test plugins by module name."""
-    root = str(Path(__file__).resolve().parents[2])
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
-    monkeypatch.setenv("LPBENCH_DISABLE_PLUGIN_AUTOLOAD", "1")
 
 
 @pytest.fixture(scope="module")
