@@ -32,6 +32,10 @@ SETTINGS = RunSettings()
 BLOCK_GAP = 0.3
 """Gap (m) between the robot's front and the wall across the corridor in the blocked-corridor check."""
 
+COMPUTE_BUDGET_S = 0.5
+"""Wall seconds one ``compute()`` call may take in the local-planner check, unless the caller chooses
+another budget (``None`` times no call: a test suite on shared, sometimes slow machines)."""
+
 
 def _descriptor_problems(component: Component) -> Iterator[str]:
     if not component.description.strip():
@@ -52,13 +56,14 @@ def _call(problems: list[str], what: str, fn: Callable[[], Any]) -> Any:
         return None
 
 
-def check_local_planner(component: Component, robot: RobotModel, budget_s: float = 0.5) -> list[str]:
+def check_local_planner(component: Component, robot: RobotModel,
+                        budget_s: float | None = COMPUTE_BUDGET_S) -> list[str]:
     """Build the planner with its defaults and :data:`SETTINGS`, then
 
     - drive it 20 cycles of 0.05 s from rest along :func:`~lpbench_core.scenes.corridor_world`'s free
       corridor (commands integrated exactly, no physics): every command a finite Twist within the
-      robot's velocity limits, each call within ``budget_s`` wall seconds, and its ``base_link`` origin
-      at least 0.05 m further along the corridor after 1 s;
+      robot's velocity limits, each call within ``budget_s`` wall seconds (unless ``None``), and its
+      ``base_link`` origin at least 0.05 m further along the corridor after 1 s;
     - face it, at rest, with the corridor's unmapped wall :data:`BLOCK_GAP` m ahead of the footprint's
       front edge: it must command at most half its ``max_vel_x`` or raise ``PlanningFailed``.
     """
@@ -89,7 +94,7 @@ def check_local_planner(component: Component, robot: RobotModel, budget_s: float
             return problems + [f"compute() returned {type(cmd).__name__}, not a Twist"]
         if not cmd.is_finite():
             return problems + [f"compute() returned a non-finite command {cmd}"]
-        if elapsed > budget_s:
+        if budget_s is not None and elapsed > budget_s:
             problems.append(f"compute() took {elapsed:.3f} s, over the {budget_s} s budget")
         if cmd.vx > limits.max_vel_x + 1e-6 or abs(cmd.wz) > limits.max_vel_theta + 1e-6:
             problems.append(f"compute() exceeds the robot's velocity limits: {cmd}")
@@ -239,14 +244,16 @@ def check_world(component: Component) -> list[str]:
     return problems
 
 
-def check(registry: Registry, kind: Kind, name: str, robot: RobotModel | None = None) -> list[str]:
-    """Problems of the component ``name`` of ``kind`` (empty when it conforms)."""
+def check(registry: Registry, kind: Kind, name: str, robot: RobotModel | None = None, *,
+          budget_s: float | None = COMPUTE_BUDGET_S) -> list[str]:
+    """Problems of the component ``name`` of ``kind`` (empty when it conforms); ``budget_s`` is a local
+    planner's wall-clock budget per call (:data:`COMPUTE_BUDGET_S`; ``None``: calls are not timed)."""
     component = registry.get(kind, name)
     problems = list(_descriptor_problems(component))
     if kind in ("simulator", "global_planner", "local_planner"):
         robot = robot or load_robot()
     if kind == "local_planner":
-        problems += check_local_planner(component, robot)  # type: ignore[arg-type]
+        problems += check_local_planner(component, robot, budget_s)  # type: ignore[arg-type]
     elif kind == "global_planner":
         problems += check_global_planner(component, robot)  # type: ignore[arg-type]
     elif kind == "simulator":
@@ -263,7 +270,8 @@ def kinds_of(registry: Registry, name: str) -> list[Kind]:
     return [kind for kind in KINDS if name in registry.names(kind)]  # type: ignore[misc]
 
 
-def assert_conforms(kind: Kind, name: str, registry: Registry | None = None) -> None:
-    """For a plugin's own tests: fail with every problem found."""
-    problems = check(registry or Registry.load(), kind, name)
+def assert_conforms(kind: Kind, name: str, registry: Registry | None = None, *,
+                    budget_s: float | None = COMPUTE_BUDGET_S) -> None:
+    """For a plugin's own tests: fail with every problem found (``budget_s`` as in :func:`check`)."""
+    problems = check(registry or Registry.load(), kind, name, budget_s=budget_s)
     assert not problems, f"{kind_label(kind)} {name!r} does not conform:\n- " + "\n- ".join(problems)

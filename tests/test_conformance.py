@@ -23,4 +23,6 @@ def test_every_bundled_plugin_loads():
 
 @pytest.mark.parametrize(("kind", "name"), COMPONENTS, ids=[f"{k}:{n}" for k, n in COMPONENTS])
 def test_component_conforms(kind, name):
-    assert check(REGISTRY, kind, name) == []
+    # Every check but the wall-clock budget per planner call, which `lpbench check` applies: a slow machine
+    # must not fail the suite (tests/plugin_api tests the budget with a planner that sleeps past it).
+    assert check(REGISTRY, kind, name, budget_s=None) == []

@@ -21,6 +21,15 @@ from lpbench_core.worker import registry_for
 
 ROOT = Path(__file__).resolve().parents[2]
 FAKES = "tests.core.fakes"
+GATED = "tests.core.gated"
+PLUGINS = ("--plugin", FAKES, "--plugin", GATED)
+
+GENEROUS_LIMIT_S = 600.0
+"""A wall-clock limit (and a wait) no trial here reaches unless it hangs."""
+
+HANG_LIMIT_S = 2.0
+"""The limit of runs of hanging trials alone: a hanging trial reaches any limit, and no trial that ends runs
+under this one, so a slow machine cannot make one of those overrun it."""
 
 
 def spec(trials: int = 2, modes: tuple[str, ...] = ("ok",), **extra) -> dict:
@@ -69,19 +78,24 @@ def test_a_grid_sweeps_every_combination(registry):
 
 
 def test_a_hanging_planner_costs_one_trial(tmp_path, registry):
+    # The campaign's hanging trials first, on their own under a short limit; then, resumed on the same
+    # executor (whose killed trial processes it replaces), the rest under a limit only a hang reaches.
+    hanging = parse_campaign(spec(trials=1, modes=("hang",)), registry)
     campaign = parse_campaign(spec(trials=1, modes=("ok", "hang")), registry)
     executor = LocalExecutor(2)
     with ResultsStore(tmp_path) as store:
         try:
-            run = run_campaign(campaign, registry, store, executor, limit_s=8.0, plugin_modules=(FAKES,))
+            cut = run_campaign(hanging, registry, store, executor, limit_s=HANG_LIMIT_S, plugin_modules=(FAKES,))
+            rest = run_campaign(campaign, registry, store, executor, resume=True, limit_s=GENEROUS_LIMIT_S,
+                                plugin_modules=(FAKES,))
         finally:
             executor.close()
-    assert (run.ran, run.failed) == (4, 2)
+    assert (cut.ran, cut.failed) == (2, 2) and (rest.ran, rest.skipped, rest.failed) == (2, 2, 0)
     with results.open(tmp_path) as stored:
         trials = stored.trials.set_index("key")
     hung = trials[trials.planner == "hang"]
     assert set(hung.outcome) == {"error"}
-    assert all("exceeded the wall-clock limit of 8 s" in m for m in hung.message)
+    assert all(f"exceeded the wall-clock limit of {HANG_LIMIT_S:g} s" in m for m in hung.message)
     assert set(trials[trials.planner == "ok"].outcome) == {"succeeded"}
 
 
@@ -109,28 +123,34 @@ def stored_keys(db: Path) -> list[str]:
         return []
 
 
-def test_killed_and_resumed_ends_with_exactly_every_trial(tmp_path, registry):
+def test_killed_and_resumed_ends_with_exactly_every_trial(tmp_path):
+    # One worker runs the trials in the campaign's order: A|ok#0 and #1 end at once, A|waits#0 then waits
+    # for its gate file, so the kill finds exactly two stored, however fast the machine.
+    gate = tmp_path / "gate"
+    planners = {"ok": {"plugin": "gotogoal"}, "waits": {"plugin": "gated", "params": {"gate": str(gate)}}}
     path = tmp_path / "fake.yaml"
-    path.write_text(yaml.safe_dump(spec(trials=4)))
+    path.write_text(yaml.safe_dump(spec(trials=2, planners=planners)))
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "lpbench_core", "run", str(path), "--out", str(out), "--workers", "1",
-               "--plugin", FAKES]
+    command = [sys.executable, "-m", "lpbench_core", "run", str(path), "--out", str(out), "--workers", "1", *PLUGINS]
     proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        if (out / "results.db").exists() and len(stored_keys(out / "results.db")) >= 2:
-            break
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    try:
+        deadline = time.monotonic() + GENEROUS_LIMIT_S
+        while not ((out / "results.db").exists() and len(stored_keys(out / "results.db")) >= 2):
+            assert proc.poll() is None, f"lpbench run ended ({proc.returncode}) before storing two trials"
+            assert time.monotonic() < deadline, f"lpbench run stored no two trials in {GENEROUS_LIMIT_S:g} s"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
     before = stored_keys(out / "results.db")
-    assert 2 <= len(before) < 8
+    assert sorted(before) == ["A|ok#0", "A|ok#1"]
+    gate.touch()
     again = subprocess.run(command, capture_output=True, text=True)
     assert again.returncode == 2 and "--resume" in again.stderr
     resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
     after = stored_keys(out / "results.db")
-    expected = {t.key for t in load_campaign(path, registry).trials}
+    expected = {t.key for t in load_campaign(path, registry_for((FAKES, GATED))).trials}
     assert len(after) == len(set(after)) == len(expected) and set(after) == expected
     assert set(before) <= set(after)
 

@@ -22,21 +22,7 @@ from lpbench_core.runner import TrialResult
 from lpbench_core.worker import TrialJob, registry_for
 from lpbench_core.workers import Lost
 
-from .test_campaigns import FAKES, spec
-
-GENEROUS_LIMIT_S = 600.0
-"""A limit no trial here reaches unless it hangs."""
-
-HANG_LIMIT_S = 15.0
-"""The limit of runs with a hanging trial: far above a fake trial's wall time with a process start."""
-
-
-@pytest.fixture(autouse=True)
-def importable_fakes(monkeypatch):
-    """Worker processes import the fakes by module name, so the repository root goes on their path."""
-    root = str(Path(__file__).resolve().parents[2])
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
-    monkeypatch.setenv("LPBENCH_DISABLE_PLUGIN_AUTOLOAD", "1")
+from .test_campaigns import FAKES, GENEROUS_LIMIT_S, HANG_LIMIT_S, importable_fakes, spec  # noqa: F401 - an autouse fixture
 
 
 @pytest.fixture(scope="module")
@@ -54,15 +40,21 @@ def job(trial: PlannedTrial, plugin_modules: tuple[str, ...] = (FAKES,)) -> tupl
     return trial, TrialJob(trial.scenario, plugin_modules)
 
 
+def in_order(executor: LocalExecutor, jobs: list[tuple[PlannedTrial, TrialJob]], limit_s: float
+             ) -> list[TrialResult | Lost]:
+    """Each job's result on ``executor``, in the order of ``jobs``."""
+    done = {planned.key: outcome for planned, outcome in executor.results(jobs, limit_s)}
+    return [done[planned.key] for planned, _ in jobs]
+
+
 def run_in_order(jobs: list[tuple[PlannedTrial, TrialJob]], limit_s: float, workers: int = 1
                  ) -> list[TrialResult | Lost]:
-    """Each job's result, in the order of ``jobs`` (one worker runs them in turn)."""
+    """Each job's result, in the order of ``jobs``, on a new executor (one worker runs them in turn)."""
     executor = LocalExecutor(workers)
     try:
-        done = {planned.key: outcome for planned, outcome in executor.results(jobs, limit_s)}
+        return in_order(executor, jobs, limit_s)
     finally:
         executor.close()
-    return [done[planned.key] for planned, _ in jobs]
 
 
 def pid_of(result: TrialResult | Lost) -> int:
@@ -129,8 +121,13 @@ def test_two_workers_share_the_trials_between_two_processes(registry):
 
 def test_a_hanging_trial_is_cut_off_and_its_worker_replaced(registry):
     t = trials_of(registry, ("pid", "hang"), trials=2)
-    before, hung, after, last = run_in_order(
-        [job(t["A", "pid", 0]), job(t["A", "hang", 0]), job(t["A", "pid", 1]), job(t["A2", "pid", 0])], HANG_LIMIT_S)
+    executor = LocalExecutor(1)
+    try:  # only the hanging trial runs under the short limit
+        (before,) = in_order(executor, [job(t["A", "pid", 0])], GENEROUS_LIMIT_S)
+        (hung,) = in_order(executor, [job(t["A", "hang", 0])], HANG_LIMIT_S)
+        after, last = in_order(executor, [job(t["A", "pid", 1]), job(t["A2", "pid", 0])], GENEROUS_LIMIT_S)
+    finally:
+        executor.close()
     assert isinstance(hung, Lost)
     assert hung.reason == f"trial exceeded the wall-clock limit of {HANG_LIMIT_S:g} s and was killed"
     assert pid_of(before) != pid_of(after) == pid_of(last)

@@ -3,22 +3,32 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
 import pytest
-from lpbench_pybullet.params import SimulatorParams
-
-from lpbench_core.scenario import RunSettings
 
 WORLDS = ("playground", "office", "warehouse")
-ARRIVED = RunSettings().xy_goal_tolerance + 5 * SimulatorParams().localisation_noise_xy
-"""How far (m) from the goal the robot may truly end: the goal is judged on its localised pose."""
+LOCALISATION_NOISE_XY = 0.01
+"""Standard deviation (m) of the localisation error in x and in y, set for these trials."""
+XY_GOAL_TOLERANCE = 0.25
+"""The goal checker's tolerance (m) on the localised position, set for these trials."""
+PLANNER_BUDGET_S = 600.0
+"""Wall seconds one planner call may take: only a hang reaches it, so a slow machine costs no trial."""
+SCENARIO = (f"--set=sim.localisation_noise_xy={LOCALISATION_NOISE_XY}",
+            f"--set=run.xy_goal_tolerance={XY_GOAL_TOLERANCE}", f"--set=run.planner_budget={PLANNER_BUDGET_S}")
+"""What these trials set explicitly, beside world, variant and planner."""
+ARRIVED = XY_GOAL_TOLERANCE + 5 * LOCALISATION_NOISE_XY
+"""How far (m) from the goal the robot may truly end: the goal is judged on its localised pose, which is
+within 5 standard deviations of the truth (a radial error beyond that has probability exp(-12.5))."""
+TRIAL_LIMIT_S = 3600.0
+"""Wall seconds a trial's process may take: only a hang reaches it."""
 
 
 def trial(*args: str) -> dict:
-    proc = subprocess.run([sys.executable, "-m", "lpbench_core", "trial", *args, "--json"],
-                          capture_output=True, text=True, timeout=600)
+    proc = subprocess.run([sys.executable, "-m", "lpbench_core", "trial", *args, *SCENARIO, "--json"],
+                          capture_output=True, text=True, timeout=TRIAL_LIMIT_S)
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout)
 
@@ -29,9 +39,11 @@ def trial(*args: str) -> dict:
 def test_both_planners_reach_the_goal_of_every_static_world(world, planner):
     result = trial("--world", world, "--variant", "static", "--planner", planner)
     assert result["outcome"] == "succeeded", result["message"]
+    assert result["params"]["simulator"]["localisation_noise_xy"] == LOCALISATION_NOISE_XY
     metrics = result["metrics"]
     assert metrics["collisions"] == 0 and metrics["final_position_accuracy"] <= ARRIVED
-    assert result["planner_cycle_ms"]["p95"] > 0 and result["real_time_factor"] > 1
+    # timings are reported, whatever the machine's speed
+    assert result["planner_cycle_ms"]["p95"] > 0 and math.isfinite(result["real_time_factor"])
 
 
 @pytest.mark.slow

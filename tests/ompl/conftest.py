@@ -12,6 +12,10 @@ from lpbench_core.worlds import World, parse_world
 from lpbench_ompl.planner import OmplPlanner
 from lpbench_ompl.plugin import DEFAULTS, make_ompl
 
+TEST_PARAMS = {**DEFAULTS, "time_limit": 600.0}
+"""The defaults, but for OMPL's wall-clock cap per search: one that only a search that cannot end reaches,
+so a slow machine changes no path. A test of the cap sets its own."""
+
 # A 12 m x 6 m yard split by a wall with a 1.5 m gap at its north end, a pillar and a desk west of it.
 GAP_WORLD = {
     "name": "gap",
@@ -122,9 +126,10 @@ def pocket_world() -> World:
 
 @pytest.fixture
 def make_planner(robot: RobotModel) -> Callable[..., OmplPlanner]:
-    """``make_planner(planner="RRTstar", ...)``: the ompl component's factory with those parameters."""
+    """``make_planner(planner="RRTstar", ...)``: the ompl component's factory with :data:`TEST_PARAMS`
+    updated with those parameters."""
 
     def make(**overrides: Any) -> OmplPlanner:
-        return make_ompl({**DEFAULTS, **overrides}, robot)
+        return make_ompl({**TEST_PARAMS, **overrides}, robot)
 
     return make

@@ -130,11 +130,12 @@ def test_the_same_seed_gives_the_same_path_in_a_fresh_process(make_planner, worl
         import hashlib
         from lpbench_core.robot import load_robot
         from lpbench_core.worlds import parse_world
-        from lpbench_ompl.plugin import DEFAULTS, make_ompl
-        from tests.ompl.conftest import {world}, known_map
+        from lpbench_ompl.plugin import make_ompl
+        from tests.ompl.conftest import {world}, TEST_PARAMS, known_map
         world = parse_world({world})
         task = world.tasks[0]
-        path = make_ompl({{**DEFAULTS, **{overrides!r}}}, load_robot()).plan(task.start, task.goal, known_map(world), 3)
+        planner = make_ompl({{**TEST_PARAMS, **{overrides!r}}}, load_robot())
+        path = planner.plan(task.start, task.goal, known_map(world), 3)
         print(hashlib.sha256(path.poses.tobytes()).hexdigest())
         """
     )

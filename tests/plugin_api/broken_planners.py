@@ -6,6 +6,7 @@ It imports only lpbench_core, so the slow test can also package this file on its
 from __future__ import annotations
 
 import math
+import time
 
 from lpbench_core.components import LocalPlannerComponent
 from lpbench_core.geometry import Twist
@@ -52,10 +53,23 @@ class NanCommand(BrokenPlanner):
         return Twist(math.nan, 0.0)
 
 
+SLEEP_S = 0.1
+"""Wall seconds each of :class:`Sleepy`'s calls takes at least."""
+
+
+class Sleepy(BrokenPlanner):
+    """Commands what it should, after sleeping :data:`SLEEP_S` in every call."""
+
+    def compute(self, obs):
+        time.sleep(SLEEP_S)
+        return super().compute(obs)
+
+
 @hookimpl
 def lpbench_local_planners() -> list[LocalPlannerComponent]:
     return [
         LocalPlannerComponent("reckless", Reckless, description="", defaults={}),
         LocalPlannerComponent("tuple_command", TupleCommand, "returns a tuple", {}),
         LocalPlannerComponent("nan_command", NanCommand, "returns NaN", {}),
+        LocalPlannerComponent("sleepy", Sleepy, "sleeps in every call", {}),
     ]

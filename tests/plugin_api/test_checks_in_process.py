@@ -1,7 +1,9 @@
-"""The conformance checks on the example plugin and on broken planners, registered in-process."""
+"""The conformance checks on the example plugin and on broken planners, registered in-process. Calls are
+timed (``budget_s``) only where the budget is what a test is about: a slow machine must not fail the others."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -28,7 +30,7 @@ def test_the_example_planner_conforms(example_plugin):
     registry = Registry.load([(example_plugin, PluginInfo("purepursuit", "lpbench-purepursuit", "0.1.0"))],
                              autoload=False)
     assert registry.names("local_planner") == ["purepursuit"]
-    assert check(registry, "local_planner", "purepursuit") == []
+    assert check(registry, "local_planner", "purepursuit", budget_s=None) == []
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +39,7 @@ def broken() -> Registry:
 
 
 def test_a_reckless_planner_gets_every_problem_listed(broken):
-    problems = check(broken, "local_planner", "reckless")
+    problems = check(broken, "local_planner", "reckless", budget_s=None)
     assert problems == [
         "the descriptor has no description",
         "compute() exceeds the robot's velocity limits: Twist(vx=3.0, wz=4.0, vy=0.0)",
@@ -50,4 +52,10 @@ def test_a_reckless_planner_gets_every_problem_listed(broken):
     ("nan_command", "compute() returned a non-finite command Twist(vx=nan, wz=0.0, vy=0.0)"),
 ])
 def test_a_malformed_command_is_named(broken, name, problem):
-    assert check(broken, "local_planner", name) == [problem]
+    assert check(broken, "local_planner", name, budget_s=None) == [problem]
+
+
+def test_a_call_over_the_budget_is_a_problem(broken):
+    budget = broken_planners.SLEEP_S / 2  # every call sleeps twice as long
+    (problem,) = check(broken, "local_planner", "sleepy", budget_s=budget)
+    assert re.fullmatch(rf"compute\(\) took \d+\.\d{{3}} s, over the {budget} s budget", problem), problem

@@ -17,14 +17,15 @@ import shutil
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import pytest
 
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars")
 VIRTUAL_TIME_MS = 15000
-TIMEOUT_S = 120
+TIMEOUT_S = 900
+"""Wall seconds one Chromium run may take (some 5 s here): only a hang reaches it, however loaded the machine."""
 
 PROBE = """<script>
 (function () {
@@ -80,21 +81,28 @@ PROBE = """<script>
 </script>"""
 
 
+def unavailable(reason: str) -> NoReturn:
+    """Skip a test that needs the browser, or fail it in CI (``CI=true``), where the browser tests must run."""
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(f"CI=true and the report's browser tests cannot run: {reason}", pytrace=False)
+    pytest.skip(reason)
+
+
 def chromium() -> str:
-    """The Chromium executable; installed with apt-get when missing (skips when that is impossible)."""
+    """The Chromium executable; installed with apt-get when missing (see :func:`unavailable` when impossible)."""
     found = shutil.which("chromium") or shutil.which("chromium-browser")
     if found:
         return found
     if not shutil.which("apt-get") or os.geteuid() != 0:
-        pytest.skip("headless Chromium is not installed and cannot be installed here (needs apt-get as root)")
+        unavailable("headless Chromium is not installed and cannot be installed here (needs apt-get as root)")
     env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
     for command in (["apt-get", "update"], ["apt-get", "install", "-y", "chromium"]):
         done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=900, check=False)
         if done.returncode != 0:
-            pytest.skip(f"could not install Chromium ({' '.join(command)}): {done.stderr.strip()[-300:]}")
+            unavailable(f"could not install Chromium ({' '.join(command)}): {done.stderr.strip()[-300:]}")
     found = shutil.which("chromium")
     if not found:
-        pytest.skip("apt-get installed chromium but no chromium executable is on PATH")
+        unavailable("apt-get installed chromium but no chromium executable is on PATH")
     return found
 
 

@@ -4,6 +4,10 @@ It runs the core's in-test components (kinematic simulator, straight-line global
 local planner, the ``line`` world) in-process, with every installed plugin loaded too, so that the
 bundled metrics compute the paper's values on its traces. Scenario ``A`` is open; in the second one an
 unmapped wall stands across the route, so every trial there ends in a collision.
+
+The simulator's localisation is :data:`LOCALISATION_OFFSET` ahead of the truth, so that the goal checker's
+threshold (localised x = 6 - 0.25 m) falls between control cycles at both speeds, and its 1 mm noise cannot
+move an arrival from one cycle to the next: every open trial arrives at the same time.
 """
 
 from __future__ import annotations
@@ -16,6 +20,9 @@ from lpbench_core.registry import Registry
 from lpbench_core.results import ResultsStore
 
 from tests.core.fakes import FAKE
+
+LOCALISATION_OFFSET = 0.0125
+"""m the localisation is ahead of the truth in x: a quarter of a 0.05 s cycle at 1 m/s, half of one at 0.5 m/s."""
 
 
 def fake_campaign(folder: Path, *, trials: int = 6, scenarios: tuple[str, str] = ("A", "A'"),
@@ -32,7 +39,7 @@ def fake_campaign(folder: Path, *, trials: int = 6, scenarios: tuple[str, str] =
                       {"label": walled_label, "world": "line", "variant": "wall"}],
         "planners": {fast: {"plugin": "gotogoal", "params": {"speed": speeds[0]}},
                      slow: {"plugin": "gotogoal", "params": {"speed": speeds[1]}}},
-        "simulator": "kinematic",
+        "simulator": {"plugin": "kinematic", "params": {"localisation_offset": LOCALISATION_OFFSET}},
         "global_planner": "straight",
         "settings": {"stuck_window": 0.5},
     }

@@ -51,11 +51,14 @@ def test_summary_table_has_the_table_i_layout(page, campaign):
 
 
 def test_better_values_and_significant_differences_are_marked(page):
-    # In the open scenario the fast planner takes 5.75-5.80 s, the slow one 11.50-11.55 s (the goal is judged
-    # each 0.05 s control period on a noisy localisation), in all six seed-matched trials: the paired test
-    # gives p = 2 / 2^6 < 0.05. Nothing succeeds behind the wall, so nothing is marked there.
+    # In the open scenario both planners drive straight at the goal 6 m ahead, and the goal checker accepts,
+    # at a 0.05 s control cycle, a localisation (12.5 mm ahead of the truth) within 0.25 m of it: at 1 m/s
+    # first at t = (6 - 0.25) / 1 = 5.75 s (localised 5.7625 m; 5.7125 m a cycle before), at 0.5 m/s at
+    # 11.5 s, alike in all six trials, so neither mean has an interval. Fast is shorter in all six
+    # seed-matched pairs: p = 2 / 2^6 = 0.03125, effect r = -1. Nothing succeeds behind the wall.
     best, significant = page.probe["best"], page.probe["significant"]
-    assert any(cell.startswith("5.7") for cell in best)
+    time_taken = "5.75 ±0 (6/6)*p = 0.0312, r = -1.00"  # the cell, its star and its test, as the page shows them
+    assert time_taken in best
     assert len(significant) >= 1 and all(cell in best for cell in significant)
 
 
@@ -78,6 +81,18 @@ def test_screenshot_is_written(report, chromium, tmp_path_factory):
     png = browser.screenshot(chromium, report, tmp_path_factory.mktemp("screenshot") / "report.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 50_000
     print(f"report screenshot: {png}")
+
+
+@pytest.mark.parametrize(("ci", "outcome"), [("true", pytest.fail.Exception), (None, pytest.skip.Exception)],
+                         ids=["CI", "local"])
+def test_without_a_browser_the_browser_tests_fail_in_ci_and_skip_elsewhere(monkeypatch, ci, outcome):
+    monkeypatch.setattr(browser.shutil, "which", lambda name: None)  # no Chromium, and no apt-get to install it
+    if ci is None:
+        monkeypatch.delenv("CI", raising=False)
+    else:
+        monkeypatch.setenv("CI", ci)
+    with pytest.raises(outcome, match="headless Chromium is not installed"):
+        browser.chromium()
 
 
 def test_names_with_markup_show_as_text(make_campaign, chromium, tmp_path):

@@ -18,6 +18,10 @@ from lpbench_teb.plugin import lpbench_local_planners, make_teb
 LIMIT_TOLERANCE = 1.05
 """Penalised limits may be exceeded by this factor at most on a converged band."""
 
+UNREACHED_CPU_TIME_S = 600.0
+"""An IPOPT CPU-time cap (s) only a hanging solve reaches, for a test that needs the solve to converge
+however slow the machine (a solve here takes some 10 ms)."""
+
 
 def straight_path(length: float) -> Path:
     xs = np.linspace(0.0, length, int(length / 0.1) + 1)
@@ -98,7 +102,8 @@ def test_band_keeps_min_obstacle_dist_from_an_obstacle_on_the_path(robot, make_o
 
 
 def test_warm_started_solve_takes_fewer_iterations_than_a_cold_one(robot, make_obs, corridor):
-    params = {**DEFAULTS, "no_inner_iterations": 200, "no_outer_iterations": 1, "ipopt.max_cpu_time": 1.0}
+    params = {**DEFAULTS, "no_inner_iterations": 200, "no_outer_iterations": 1,
+              "ipopt.max_cpu_time": UNREACHED_CPU_TIME_S}
     planner = make_teb(params, robot)
     planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
     planner.compute(make_obs(corridor, Pose2D(0.0, 0.0)))
