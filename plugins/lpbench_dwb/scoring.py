@@ -48,13 +48,16 @@ class _Ledger:
         self.illegal = np.zeros(size, dtype=bool)
         self.reasons: list[tuple[int, str, NDArray[np.intp]]] = []
 
-    def add(self, critic: Critic, index: NDArray[np.intp] | slice, rollouts: Rollouts) -> None:
+    def add(self, critic: Critic, index: NDArray[np.intp] | slice, rollouts: Rollouts, retotal: bool = True) -> None:
+        """Score ``rollouts`` (the ones at ``index``) with ``critic``; with ``retotal`` their totals are summed
+        anew (a batch of critics may defer that to its last one: the totals then come out the same)."""
         verdict = critic.score(rollouts)
         self.weighted[critic.name][index] = critic.weight * verdict.scores
-        total = np.zeros_like(self.total[index])
-        for weighted in self.weighted.values():  # in list order; a critic not yet scored adds exactly 0
-            total += weighted[index]
-        self.total[index] = total
+        if retotal:
+            total = np.zeros_like(self.total[index])
+            for weighted in self.weighted.values():  # in list order; a critic not yet scored adds exactly 0
+                total += weighted[index]
+            self.total[index] = total
         positions = np.arange(len(self.total))[index]
         for reason, mask in verdict.rejected.items():
             self.reject(critic, reason, positions[mask])
@@ -90,9 +93,9 @@ def choose(critics: Sequence[Critic], rollouts: Rollouts, short_circuit: bool) -
     ledger = _Ledger(critics, size)
     active = [c for c in critics if c.weight != 0.0]
     deferred = [c for c in active if c.deferred]
-    for critic in active:
-        if not critic.deferred:
-            ledger.add(critic, slice(None), rollouts)
+    upfront = [c for c in active if not c.deferred]
+    for rank, critic in enumerate(upfront):
+        ledger.add(critic, slice(None), rollouts, retotal=rank == len(upfront) - 1)
     scored = np.ones(size, dtype=bool)
     if deferred:
         scored[:] = False

@@ -153,55 +153,72 @@ class TrajectoryGenerator:
         return np.maximum(steps, 1).astype(np.int64)
 
     def roll_out(self, start: Pose2D, current: Twist, twists: FloatArray) -> Rollouts:
-        """Simulate each (S, 3) twist from ``start`` (map) with Euler steps, as nav2 does."""
+        """Simulate each (S, 3) twist from ``start`` (map) with Euler steps, as nav2 does.
+
+        What one axis contributes to a rollout depends only on its sample and the step count, so it is
+        computed once per distinct pair, over the longest rollout, and shared: the same operations on the
+        same inputs, hence the same bits, and the first ``n`` steps do not depend on how many follow."""
         steps = self.step_counts(twists)
         dt = self.sim_time / steps
+        n_max = int(steps.max())
+        kin = self.kinematics
+        wz, turn, turn_of = self._axis(
+            current.wz, kin.acc_lim_theta, kin.decel_lim_theta, twists[:, 2], steps, dt, n_max
+        )
+        vx, forward, forward_of = self._axis(current.vx, kin.acc_lim_x, kin.decel_lim_x, twists[:, 0], steps, dt, n_max)
+        vy, left, left_of = np.zeros(1), np.zeros((1, n_max)), np.zeros(len(twists), dtype=np.intp)
+        sideways = current.vy != 0.0 or bool(twists[:, 1].any())
+        if sideways:
+            vy, left, left_of = self._axis(current.vy, kin.acc_lim_y, kin.decel_lim_y, twists[:, 1], steps, dt, n_max)
+        turn[:, 0] += start.yaw
+        yaw = np.cumsum(turn, axis=1)
+        heading = np.empty_like(yaw)  # each step moves along the heading it starts with
+        heading[:, 0] = start.yaw
+        heading[:, 1:] = yaw[:, :-1]
+        cos, sin = _cos_sin(heading)
         # coordinate-major, so that each coordinate's row is contiguous; poses is the (S, N, 3) view of it
-        coords = np.empty((3, len(twists), int(steps.max()) + 1 + self.include_last_point))
+        coords = np.empty((3, len(twists), n_max + 1 + self.include_last_point))
         coords[:, :, 0] = np.array([start.x, start.y, start.yaw])[:, None]
-        first = np.empty((len(twists), 3))
         for group in np.array_split(np.argsort(steps, kind="stable"), min(GROUPS, len(twists))):
-            n = int(steps[group].max())
-            path, first[group] = self._integrate(start, current, twists[group], steps[group], dt[group], n)
+            n = int(steps[group].max())  # the group is integrated only as far as its longest rollout
+            rows = turn_of[group]
+            c, s, ahead = cos[rows, :n], sin[rows, :n], forward[forward_of[group], :n]
+            path = np.empty((3, len(group), n))
+            dx, dy = ahead * c, ahead * s
+            if sideways:
+                aside = left[left_of[group], :n]
+                dx -= aside * s
+                dy += aside * c
+            dx[:, 0] += start.x
+            dy[:, 0] += start.y
+            np.cumsum(dx, axis=1, out=path[0])
+            np.cumsum(dy, axis=1, out=path[1])
+            path[2] = yaw[rows, :n]
             coords[:, group, 1 : n + 1] = path
             coords[:, group, n + 1 :] = path[:, :, -1:]  # padding and include_last_point repeat the last pose
-        commands = first if self.ramps and self.limit_vel_cmd_in_traj else twists
+        commands = twists
+        if self.ramps and self.limit_vel_cmd_in_traj:  # the twist of each rollout's first step
+            commands = np.column_stack([vx[forward_of], vy[left_of], wz[turn_of]])
         return Rollouts(commands, coords.transpose(1, 2, 0), steps + 1 + self.include_last_point, dt)
 
-    def _integrate(
-        self, start: Pose2D, current: Twist, twists: FloatArray, steps: NDArray[np.int64], dt: FloatArray, n: int
-    ) -> tuple[FloatArray, FloatArray]:
-        """(3, S, n) x, y, yaw after each of ``n`` Euler steps of ``dt`` (S,) seconds (held from a rollout's
-        ``steps`` on), and the (S, 3) twist of each rollout's first step."""
+    def _axis(
+        self,
+        current: float,
+        accel: float,
+        decel: float,
+        targets: FloatArray,
+        steps: NDArray[np.int64],
+        dt: FloatArray,
+        n: int,
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+        """One velocity axis of S rollouts over ``n`` steps, once per distinct (sample, steps) pair (samples
+        told apart by their bits, so 0.0 and -0.0 differ): the (U,) velocity (m/s or rad/s) of each pair's
+        first step, its (U, n) displacement per step (m or rad; 0 past the rollout's end) and the (S,) pair
+        of each rollout."""
+        code = np.unique(targets.view(np.int64), return_inverse=True)[1]
+        _, rows, pair_of = np.unique(steps * (code.max() + 1) + code, return_index=True, return_inverse=True)
+        target, steps, dt = targets[rows, None], steps[rows, None], dt[rows, None]
         k = np.arange(1, n + 1)
-        active = (k <= steps[:, None]) * dt[:, None]  # the step's duration, 0 past the rollout's end
-        sideways = current.vy != 0.0 or bool(twists[:, 1].any())
-        if self.ramps:
-            kin, elapsed = self.kinematics, k * dt[:, None]
-            vx = project_velocity(current.vx, kin.acc_lim_x, kin.decel_lim_x, elapsed, twists[:, :1])
-            vy = 0.0
-            if sideways:
-                vy = project_velocity(current.vy, kin.acc_lim_y, kin.decel_lim_y, elapsed, twists[:, 1:2])
-            wz = project_velocity(current.wz, kin.acc_lim_theta, kin.decel_lim_theta, elapsed, twists[:, 2:])
-        else:
-            vx, vy, wz = twists[:, :1], twists[:, 1:2], twists[:, 2:]
-        path = np.empty((3, len(twists), n))
-        turn = wz * active
-        turn[:, 0] += start.yaw
-        np.cumsum(turn, axis=1, out=path[2])
-        heading = np.empty_like(turn)  # each step moves along the heading it starts with
-        heading[:, 0] = start.yaw
-        heading[:, 1:] = path[2, :, :-1]
-        c, s = _cos_sin(heading)
-        forward = vx * active
-        dx, dy = forward * c, forward * s
-        if sideways:
-            left = vy * active
-            dx -= left * s
-            dy += left * c
-        dx[:, 0] += start.x
-        dy[:, 0] += start.y
-        np.cumsum(dx, axis=1, out=path[0])
-        np.cumsum(dy, axis=1, out=path[1])
-        first = np.column_stack([np.broadcast_to(v, active.shape)[:, 0] for v in (vx, vy, wz)])
-        return path, first
+        active = (k <= steps) * dt  # the step's duration, 0 past the rollout's end
+        velocity = project_velocity(current, accel, decel, k * dt, target) if self.ramps else target
+        return velocity[:, 0], velocity * active, pair_of
