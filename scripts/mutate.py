@@ -20,11 +20,13 @@ import hashlib
 import json
 import shlex
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
 from collections import Counter
 from collections.abc import Iterator
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
@@ -229,6 +231,13 @@ def annotation_spans(module: Path) -> list[tuple[tuple[int, int], tuple[int, int
             for a in annotations]
 
 
+def forget_timeouts(session: Path) -> int:
+    """Drop the results of mutants whose tests were cut off, so that they run again: a machine paused
+    or swamped for a while cuts off tests that would have passed. Returns how many there were."""
+    with closing(sqlite3.connect(session)) as db, db:  # cosmic-ray's table: its API sets results, drops none
+        return db.execute("DELETE FROM work_results WHERE test_outcome = 'KILLED' AND output = 'timeout'").rowcount
+
+
 class Interrupted(Exception):
     """SIGTERM or SIGHUP arrived: stop the run and put the sources back."""
 
@@ -355,6 +364,8 @@ def run(names: list[str]) -> None:
         toml, session = prepare(name, group, max(TIMEOUT_MIN_S, TIMEOUT_FACTOR * seconds))
         print(f"mutate: {name}: tests take {seconds:.0f} s unmutated; session {session}", flush=True)
         execute(toml, session, python_files(group.modules))
+        if forget_timeouts(session):
+            execute(toml, session, python_files(group.modules))
     report(names)
 
 
