@@ -171,7 +171,8 @@ def trial_summary(record: TrialRecord) -> dict[str, Any]:
                    "simulator's, global planner's and runner's.")
 @click.option("--params", "params_file", type=click.Path(path_type=Path), default=None,
               help="Local-planner parameter file (nav2 / teb YAML accepted).")
-@click.option("--out", type=click.Path(path_type=Path), default=None, help="Store the trial in DIR/results.db.")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="Store the trial in DIR/results.db and write its page into DIR/trials.")
 @click.option("--plugin", "plugin_modules", multiple=True, metavar="MODULE",
               help="Also load this importable module as a plugin (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
@@ -228,6 +229,10 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
         for name, value in summary["metrics"].items():
             table.add_row(name, "—" if value is None else f"{value:.4g}")
         make_console().print(table)
+    if out is not None:
+        page = _build_trial_page(out, key, registry)
+        if not as_json:
+            print_report_line(make_console(), page, "trial page")
     for note in summary["metric_errors"]:
         click.echo(f"lpbench: warning: {note}", err=True)
     if record.outcome.outcome is Outcome.ERROR:
@@ -310,13 +315,38 @@ def _build_report(folder: Path, registry: Registry, out: Path | None = None) -> 
     return build_report(folder, registry, out)
 
 
+def _build_trial_page(folder: Path, key: str, registry: Registry, out: Path | None = None) -> Path:
+    """The trial page builder, imported when needed (jinja2)."""
+    from lpbench_reports import build_trial_page
+
+    return build_trial_page(folder, key, registry, out)
+
+
 @cli.command()
 @click.argument("folder", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), default=None, help="Where to write it [FOLDER/report.html].")
-def report(folder: Path, out: Path | None) -> None:
-    """Build the HTML report of the trials stored in FOLDER."""
+@click.option("--trial", "key", default=None, metavar="KEY", help="Only the page of this stored trial.")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="Where to write it [FOLDER/report.html; a trial's page: FOLDER/trials/trial-KEY-HASH.html].")
+def report(folder: Path, key: str | None, out: Path | None) -> None:
+    """Build the HTML report of the trials stored in FOLDER, and each trial's page (FOLDER/trials)."""
     results.open(folder).close()  # a folder without results is a user error, before any work
-    click.echo(_build_report(folder, _registry(), out))
+    registry = _registry()
+    click.echo(_build_trial_page(folder, key, registry, out) if key is not None else _build_report(folder, registry, out))
+
+
+@cli.command()
+@click.argument("folder", type=click.Path(path_type=Path))
+@click.option("--trial", "key", default=None, metavar="KEY", help="The stored trial to export [every one].")
+@click.option("--format", "fmt", default="mcap", show_default=True, help="mcap: ROS 2 messages for Foxglove.")
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="The file (with --trial) or folder to write [FOLDER/trials].")
+def export(folder: Path, key: str | None, fmt: str, out: Path | None) -> None:
+    """Write stored trials in another format: MCAP (/tf, /odom, /scan/..., /plan, /local_plan, /cmd_vel,
+    end-effector points, obstacle markers, in sim time) opens in Foxglove Studio or with ros2 bag play."""
+    from .export import export as export_trials
+
+    for path in export_trials(folder, fmt, _registry(), key, out):
+        click.echo(path)
 
 
 def _print_summary(folder: Path, registry: Registry, metrics: tuple[str, ...], every_metric: bool,

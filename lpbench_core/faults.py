@@ -85,3 +85,13 @@ class Guarded:
             return call(self._component, value, *args, **kwargs)
 
         return guarded
+
+
+def optional_method(component: Any, name: str) -> Callable[..., Any] | None:
+    """``component``'s method ``name`` (guarded when ``component`` is), or ``None`` when it has none: for
+    the methods an interface makes optional."""
+    target = component._target if isinstance(component, Guarded) else component
+    if not callable(getattr(target, name, None)):
+        return None
+    method: Callable[..., Any] = getattr(component, name)
+    return method

@@ -74,7 +74,12 @@ class GlobalPlanner(Protocol):
 
 @runtime_checkable
 class LocalPlanner(Protocol):
-    """Turns the global path into velocity commands, seeing only what a real robot sees."""
+    """Turns the global path into velocity commands, seeing only what a real robot sees.
+
+    Optional: a ``local_plan()`` method returning the plan behind the last command, (K, 3) poses
+    (x, y, yaw) in ``map``, or ``None``. The runner records it at the run's ``trace_rate`` for the trial page
+    and the export (DWB gives its chosen rollout, TEB its band); a planner without it records none.
+    """
 
     def set_plan(self, path: Path, goal: Pose2D, known_map: KnownMap) -> None:
         """A new global path to follow (map frame), called before the first cycle and after each replan."""

@@ -181,8 +181,8 @@ def print_summary(console: Console, summary: Summary, values: Mapping[str, Metri
             console.print(part)
 
 
-def print_report_line(console: Console, path: Path) -> None:
+def print_report_line(console: Console, path: Path, what: str = "report") -> None:
     """``report: out/report.html (open it in a browser: xdg-open out/report.html)``, in one line however
-    long the path, for it to be copied whole."""
+    long the path, for it to be copied whole; ``what`` names the page."""
     opener = {"darwin": "open", "win32": "start"}.get(sys.platform, "xdg-open")
-    console.print(Text(f"report: {path} (open it in a browser: {opener} {shlex.quote(str(path))})"), soft_wrap=True)
+    console.print(Text(f"{what}: {path} (open it in a browser: {opener} {shlex.quote(str(path))})"), soft_wrap=True)

@@ -16,7 +16,7 @@ from .plugins import PluginFailure, PluginInfo, Plugins, get_plugin_manager
 
 if TYPE_CHECKING:
     from .results import TrialRecord
-    from .worlds import World
+    from .worlds import World, WorldInstance
 
 HOOKS: Mapping[Kind, str] = {
     "simulator": "lpbench_simulators",
@@ -112,6 +112,14 @@ class Registry:
         if name not in self._worlds:
             self._worlds[name] = self.get("world", name).factory()
         return self._worlds[name]
+
+    def scene(self, world: str, variant: str) -> WorldInstance | None:
+        """The scene of ``world``'s ``variant``; ``None`` when no installed plugin provides the world (a store
+        read where its world pack is not installed)."""
+        try:
+            return self.world(world).instance(variant)
+        except UnknownComponentError:
+            return None
 
     def metric_values(self) -> dict[str, Any]:
         """Every metric value name with its unit and better-direction, for tables and reports."""

@@ -1,15 +1,22 @@
 """The results store: one SQLite file (``results.db``) per output folder.
 
 Each trial is written in one transaction (its row, metric values, trace columns and plans), so an
-interrupted run never leaves half a trial. Trace columns are stored as raw little-endian float64 arrays.
-Read it back with :func:`open`, which gives pandas DataFrames. Every connection, for reading or for
+interrupted run never leaves half a trial. Samples and cycles are stored as raw little-endian float64
+arrays; the scans and local plans (``trace_columns`` parts ``scan:<laser>`` and ``local_plans``) as
+zlib-compressed ``.npy`` arrays, ranges in whole millimetres (uint16) split into their high and low bytes
+(which compress apart a third better than together). Read it back with :func:`open`,
+which gives pandas DataFrames. Every connection, for reading or for
 writing, first checks the file (:mod:`lpbench_core.store_file`).
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
+import re
 import sqlite3
+import zlib
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -27,10 +34,25 @@ from .scenario import Scenario
 from .store_file import DB_NAME, StoreWriteError, open_for_reading, open_for_writing
 from .store_lock import WriterLock
 from .store_owner import Claim, Owner, admit, recorded_owner
-from .trace import PlanRecord, Trace
+from .trace import LocalPlans, PlanRecord, ScanSeries, Trace
 
 REPORT_NAME = "report.html"
 """The HTML report of the folder's trials (``lpbench report``), beside its results."""
+
+TRIALS_DIR = "trials"
+"""The folder, beside the results, of each trial's page and exports."""
+
+
+MAX_STEM = 200
+"""Most characters of a key kept in a file name (with the prefix and digest, under 255)."""
+
+
+def trial_file_name(key: str, suffix: str) -> str:
+    """A file name for the trial ``key``: the key with every run of characters other than letters, digits,
+    ``.``, ``_`` and ``-`` made one ``-`` (at most :data:`MAX_STEM` of them), and the first 8 hex digits of
+    its SHA-1 (keys that differ only in those characters stay apart)."""
+    readable = re.sub(r"[^A-Za-z0-9._-]+", "-", key).strip("-")[:MAX_STEM]
+    return f"trial-{readable}-{hashlib.sha1(key.encode()).hexdigest()[:8]}{suffix}"
 
 
 @dataclass(frozen=True)
@@ -58,6 +80,47 @@ def _blob(array: np.ndarray) -> bytes:
 
 def _array(blob: bytes) -> np.ndarray:
     return np.frombuffer(blob, dtype="<f8").copy()
+
+
+def _packed(array: np.ndarray) -> bytes:
+    """``array`` as a zlib-compressed ``.npy`` file (dtype and shape kept)."""
+    buffer = io.BytesIO()
+    np.save(buffer, array, allow_pickle=False)
+    return zlib.compress(buffer.getvalue(), 6)
+
+
+def _unpacked(blob: bytes) -> np.ndarray:
+    return np.load(io.BytesIO(zlib.decompress(blob)), allow_pickle=False)
+
+
+RANGE_STEP = 1e-3
+"""Metres per stored range unit: a tenth of the bundled lasers' noise."""
+
+NO_RETURN = 0xFFFF
+"""The stored range of a beam without a return (and of one beyond 65.5 m)."""
+
+
+def _ranges_stored(ranges: np.ndarray) -> np.ndarray:
+    """(M, B) ranges (m) as (2, M, B) bytes: high, then low, of each range in :data:`RANGE_STEP` units."""
+    scaled = np.rint(np.where(np.isfinite(ranges), ranges, np.inf) / RANGE_STEP)
+    units = np.where(scaled < NO_RETURN, scaled, NO_RETURN).astype(np.uint16)
+    return np.stack([units >> 8, units & 0xFF]).astype(np.uint8)
+
+
+def _ranges_read(stored: np.ndarray) -> np.ndarray:
+    units = (stored[0].astype(np.uint16) << 8) | stored[1]
+    return np.where(units == NO_RETURN, np.inf, units * RANGE_STEP).astype(np.float32)
+
+
+def _view_columns(trace: Trace) -> list[tuple[str, str, bytes]]:
+    """(part, name, blob) of the scans and local plans of ``trace``."""
+    plans = trace.local_plans
+    columns = [("local_plans", "t", _packed(plans.t)), ("local_plans", "offsets", _packed(plans.offsets)),
+               ("local_plans", "poses", _packed(plans.poses.astype("<f4")))] if len(plans) else []
+    for scan in trace.scans:
+        columns += [(f"scan:{scan.name}", "t", _packed(scan.t)),
+                    (f"scan:{scan.name}", "ranges", _packed(_ranges_stored(scan.ranges)))]
+    return columns
 
 
 class ResultsStore:
@@ -154,11 +217,11 @@ class ResultsStore:
                 "INSERT INTO metrics VALUES (?, ?, ?)",
                 [(trial_id, name, None if np.isnan(v) else float(v)) for name, v in record.metrics.items()],
             )
-            columns = [("samples", n, a) for n, a in trace.samples.items()] + [
-                ("cycles", n, a) for n, a in trace.cycles.items()
-            ]
+            columns = [("samples", n, _blob(a)) for n, a in trace.samples.items()] + [
+                ("cycles", n, _blob(a)) for n, a in trace.cycles.items()
+            ] + _view_columns(trace)
             conn.executemany(
-                "INSERT INTO trace_columns VALUES (?, ?, ?, ?)", [(trial_id, p, n, _blob(a)) for p, n, a in columns]
+                "INSERT INTO trace_columns VALUES (?, ?, ?, ?)", [(trial_id, p, n, b) for p, n, b in columns]
             )
             conn.executemany(
                 "INSERT INTO plans VALUES (?, ?, ?, ?, ?, ?)",
@@ -174,6 +237,7 @@ def _trace_meta(trace: Trace) -> dict[str, Any]:
         "start": [trace.start.x, trace.start.y, trace.start.yaw],
         "goal": [trace.goal.x, trace.goal.y, trace.goal.yaw],
         "t_goal_received": trace.t_goal_received,
+        "scans": [scan.geometry() for scan in trace.scans],
     }
 
 
@@ -232,8 +296,28 @@ class Results:
         ).fetchall()
         return {name: _array(data) for name, data in rows}
 
-    def trace(self, trial_id: int) -> Trace:
-        """The full :class:`Trace` of one trial, as it was recorded."""
+    def _packed_columns(self, trial_id: int, part: str) -> dict[str, np.ndarray]:
+        rows = self.conn.execute(
+            "SELECT name, data FROM trace_columns WHERE trial_id = ? AND part = ?", (trial_id, part)
+        ).fetchall()
+        return {name: _unpacked(data) for name, data in rows}
+
+    def _views(self, trial_id: int, meta: Mapping[str, Any]) -> tuple[tuple[ScanSeries, ...], LocalPlans]:
+        """The scans and local plans of one trial (none for a trial recorded without them)."""
+        scans = []
+        for geometry in meta.get("scans", []):
+            columns = self._packed_columns(trial_id, f"scan:{geometry['name']}")
+            scans.append(ScanSeries(geometry["name"], Pose2D(*geometry["mount"]), geometry["angle_min"],
+                                    geometry["angle_increment"], geometry["range_min"], geometry["range_max"],
+                                    columns["t"], _ranges_read(columns["ranges"])))
+        plans = self._packed_columns(trial_id, "local_plans")
+        local = (LocalPlans(plans["t"], plans["offsets"].astype(np.int64), plans["poses"].astype(float))
+                 if plans else LocalPlans.empty())
+        return tuple(scans), local
+
+    def trace(self, trial_id: int, views: bool = True) -> Trace:
+        """The full :class:`Trace` of one trial, as it was recorded; without its scans and local plans
+        when not ``views`` (reading them takes longer than the rest)."""
         row = self.conn.execute(
             "SELECT scenario, outcome, message, sim_time_s, wall_time_s, meta FROM trials WHERE id = ?", (trial_id,)
         ).fetchone()
@@ -248,6 +332,7 @@ class Results:
         ]
         meta_d = json.loads(meta)
         t0 = float(meta_d.get("t_goal_received", 0.0))
+        scans, local_plans = self._views(trial_id, meta_d) if views else ((), LocalPlans.empty())
         return Trace(
             samples=self._columns(trial_id, "samples"),
             cycles=self._columns(trial_id, "cycles"),
@@ -259,6 +344,8 @@ class Results:
             t_end=t0 + sim_time,
             wall_time_s=wall_time,
             meta=meta_d,
+            scans=scans,
+            local_plans=local_plans,
         )
 
 

@@ -17,8 +17,8 @@ import numpy as np
 
 from .components import Component, MetricComponent
 from .errors import PlanningFailed, UserError
-from .faults import ComponentFault, Guarded, call
-from .geometry import Path, Pose2D, Twist, distances_to_polyline, wrap_angle
+from .faults import ComponentFault, Guarded, call, optional_method
+from .geometry import FloatArray, Path, Pose2D, Twist, distances_to_polyline, wrap_angle
 from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
 from .observation import GroundTruth, Observation
@@ -82,7 +82,7 @@ class TrialLoop:
         self.start, self.goal, self.settings, self.seed, self.plan_seed = start, goal, settings, seed, plan_seed
         self.footprint = robot.footprint
         self.control_period = settings.control_period
-        self.recorder = TraceRecorder()
+        self.recorder = TraceRecorder([laser.name for laser in robot.lasers])
         self.known: KnownMap = sim.known_map()
         self.replans = 0
         self.failures = 0
@@ -90,6 +90,8 @@ class TrialLoop:
         self.t_goal_received = sim.time
         self.last_plan_t = -math.inf
         self.last_check_t = -math.inf
+        self.last_view_t = -math.inf
+        self._local_plan = optional_method(local_planner, "local_plan")
         self.path: Path | None = None
         self.pending: deque[tuple[float, Twist]] = deque()
         self._map_outlines: np.ndarray | None = None
@@ -249,6 +251,19 @@ class TrialLoop:
             )
         return cmd, elapsed
 
+    def local_plan(self) -> FloatArray | None:
+        """The local planner's current plan, (K, 3) poses in ``map``, when it offers one (``local_plan()``)."""
+        if self._local_plan is None:
+            return None
+        plan = self._local_plan()
+        if plan is None:
+            return None
+        poses = np.asarray(plan, dtype=float)
+        if poses.ndim != 2 or poses.shape[1] < 3 or not np.isfinite(poses[:, :3]).all():
+            raise TrialEnded(Outcome.ERROR, f"local planner's local_plan() returned {poses.shape} values, "
+                                            "not finite (K, 3) poses")
+        return poses[:, :3]
+
     def delay(self, compute_s: float) -> float:
         latency = self.settings.latency
         if latency == "lockstep":
@@ -281,7 +296,10 @@ class TrialLoop:
                 if self.path_blocked(obs):
                     self.replan_own(obs, "replan: path blocked by sensed obstacles")
             cmd, compute_s = self.command(obs)
-            self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics())
+            self.recorder.cycle(t, compute_s, cmd, self.lp.diagnostics(), obs)
+            if s.trace_rate > 0 and due(t, self.last_view_t, s.trace_rate):
+                self.last_view_t = t
+                self.recorder.view(obs, self.local_plan())
             self.pending.append((t + self.delay(compute_s), cmd))
             gt = self.step_cycle()
             if self.failures > recovered:  # a recovery is deliberate: judge progress from where it ended

@@ -50,6 +50,8 @@ class RunSettings:
       ``backup_speed`` (m/s), ``escape_distance`` (m), ``escape_speed`` (m/s): the behaviours' motions.
     - ``latency``: ``lockstep`` (physics waits for the planner), ``measured`` (each call's compute time
       is charged as command delay), or a fixed delay in seconds. Delays are rounded up to the record period.
+    - ``trace_rate``: scans and local plans recorded per second of the control loop (at most one per
+      cycle), for the trial page and the export; 0 records none. They change no outcome and no metric.
     """
 
     control_rate: float = 20.0
@@ -77,6 +79,7 @@ class RunSettings:
     escape_distance: float = 1.5
     escape_speed: float = 0.1
     latency: str | float = "lockstep"
+    trace_rate: float = 5.0
 
     def __post_init__(self) -> None:
         checked = SETTINGS.check({f.name: getattr(self, f.name) for f in fields(self)}, "run settings")
@@ -133,6 +136,7 @@ SETTINGS = Fields({
     "escape_speed": Key(POSITIVE, "m/s"),
     "latency": Key(Either((Text(choices=("lockstep", "measured")), NON_NEGATIVE)),
                    "lockstep, measured, or s of command delay"),
+    "trace_rate": Key(NON_NEGATIVE, "Hz, scans and local plans kept in the trace; 0 for none"),
 }, what="a mapping of run settings")
 """Every run setting: its type, range and meaning (``docs/campaigns.md`` shows this table)."""
 

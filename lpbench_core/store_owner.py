@@ -67,6 +67,15 @@ def stored_form(scenario: Scenario) -> Any:
     return json.loads(json.dumps(scenario.to_dict()))
 
 
+def current_form(stored: Any) -> Any:
+    """A stored scenario as this lpbench would store it: settings added since it ran take their defaults
+    (they change nothing a trial of before did). One that cannot be read stays as it is."""
+    try:
+        return stored_form(Scenario.from_dict(stored))
+    except (KeyError, TypeError, ValueError, UserError):
+        return stored
+
+
 def recorded_owner(info: Mapping[str, str], has_trials: bool) -> Owner | None:
     """The owner a store's ``info`` table names; for a store written before owners were recorded, the
     campaign ``lpbench run`` described there, else single trials when it holds any."""
@@ -96,6 +105,6 @@ def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], cl
         if key not in claim.planned:
             raise UserError(f"{where} holds trial {key!r}, which campaign {wanted.name!r} no longer plans; "
                             "a campaign may add planners, scenarios and trials, not drop them")
-        if claim.planned[key] != scenario:
+        if claim.planned[key] != current_form(scenario):
             raise UserError(f"{where} holds trial {key!r} as it ran, and campaign {wanted.name!r} now plans it "
                             "otherwise (seed, parameters or settings); choose another --out")

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,20 +12,20 @@ import pandas as pd
 import plotly.graph_objects as go
 
 from lpbench_core import results as results_store
-from lpbench_core.errors import UnknownComponentError, UserError
 from lpbench_core.outcome import Outcome
 from lpbench_core.registry import Registry
 from lpbench_core.results import REPORT_NAME, Results
 from lpbench_core.scenario import RunSettings
 from lpbench_core.summary import HEADLINE, SIGNIFICANCE, Summary, summarise
 from lpbench_core.trace import Trace
-from lpbench_core.worlds import WorldInstance
+from lpbench_core.whole_files import write_text_whole
 
 from . import figures, maps, render
 from .provenance import provenance
 from .series import MAX_PATH_POINTS, BoxStats, box_stats, ee_acceleration, thinned, turning_angle_points
 from .style import planner_colours
 from .tables import MetricColumn, metric_columns, pair_rows, summary_table, trial_table
+from .trial_page import write_trial_pages
 
 SECTIONS = ("outcomes", "ee_error", "trajectories", "turning", "distributions", "compute", "ee_acceleration")
 """The page's figure sections, each a list of figures (empty when there is nothing to draw)."""
@@ -57,14 +55,6 @@ def _representatives(wide: pd.DataFrame) -> set[int]:
     return {int(i) for i in order.groupby("cell", sort=False).head(1).index}
 
 
-def _instance(registry: Registry, world: str, variant: str) -> WorldInstance | None:
-    """The scene of ``world``'s ``variant``; ``None`` when no installed plugin provides that world."""
-    try:
-        return registry.world(world).instance(variant)
-    except UnknownComponentError:
-        return None
-
-
 def read_traces(stored: Results, wide: pd.DataFrame, registry: Registry) -> CampaignTraces:
     """Load each trial's trace once and keep what the figures draw (``wide`` has a ``scenario`` label column)."""
     shown_ids = _representatives(wide)
@@ -75,7 +65,7 @@ def read_traces(stored: Results, wide: pd.DataFrame, registry: Registry) -> Camp
     scenes: dict[str, maps.MapScene] = {}
     for index, row in wide.iterrows():
         trial_id = int(index)
-        trace = stored.trace(trial_id)
+        trace = stored.trace(trial_id, views=False)
         scenario, planner = row["scenario"], row["planner"]
         paths[scenario][planner].append(maps.DrawnTrial(row["key"], thinned(trace.xy, MAX_PATH_POINTS),
                                                          trace.succeeded))
@@ -85,7 +75,7 @@ def read_traces(stored: Results, wide: pd.DataFrame, registry: Registry) -> Camp
             shown_keys[scenario][planner] = row["key"]
         if scenario not in scenes or (scenes[scenario].global_path is None and trace.global_path is not None):
             scenes[scenario] = maps.MapScene(
-                instance=_instance(registry, row["world"], row["variant"]), start=trace.start, goal=trace.goal,
+                instance=registry.scene(row["world"], row["variant"]), start=trace.start, goal=trace.goal,
                 global_path=trace.global_path.xy if trace.global_path is not None else None, plan_key=row["key"])
     compute = {cell: stats for cell, arrays in compute_ms.items()
                if (stats := box_stats(np.concatenate(arrays))) is not None}
@@ -130,7 +120,8 @@ def _figures(stored: Results, wide: pd.DataFrame, summary: Summary, columns: lis
 
 
 def build_report(folder: Path, registry: Registry | None = None, out: Path | None = None) -> Path:
-    """Write the HTML report of the results in ``folder`` to ``out`` (default ``folder/report.html``).
+    """Write the HTML report of the results in ``folder`` to ``out`` (default ``folder/report.html``), and
+    each trial's page into the folder ``trials`` beside it.
 
     ``registry`` describes the metrics (units, which direction is better) and the worlds drawn under the
     trajectories; by default every installed plugin's.
@@ -139,26 +130,10 @@ def build_report(folder: Path, registry: Registry | None = None, out: Path | Non
     registry = registry or Registry.load()
     target = Path(out) if out is not None else folder / REPORT_NAME
     with results_store.open(folder) as stored:
-        page = render.render(_context(stored, registry, folder))
-    _write_whole(target, page)
+        pages = write_trial_pages(stored, target.parent, registry)  # beside the report, linked from it
+        page = render.render(_context(stored, registry, folder, pages))
+    write_text_whole(target, page)
     return target
-
-
-def _write_whole(target: Path, text: str) -> None:
-    """Write ``text`` to a temporary file beside ``target`` and rename it over ``target``: a write that
-    fails (disk full, a folder that cannot be written) leaves the report there was, or none, never part of one."""
-    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        with temporary.open("w", encoding="utf-8") as file:
-            file.write(text)
-            file.flush()
-            os.fsync(file.fileno())
-        os.replace(temporary, target)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            temporary.unlink()
-        raise UserError(f"cannot write {target}: {exc.strerror or exc}") from None
 
 
 def _where(wide: pd.DataFrame) -> dict[str, str]:
@@ -171,8 +146,8 @@ def _where(wide: pd.DataFrame) -> dict[str, str]:
     return out
 
 
-def _context(stored: Results, registry: Registry, folder: Path) -> dict[str, object]:
-    """The template's variables for the stored results."""
+def _context(stored: Results, registry: Registry, folder: Path, pages: dict[str, str]) -> dict[str, object]:
+    """The template's variables for the stored results; ``pages`` links each trial key to its page."""
     wide = stored.metrics_wide()
     info = stored.info()
     wide["scenario"] = wide["cell"].str.split("|").str[0]
@@ -189,7 +164,7 @@ def _context(stored: Results, registry: Registry, folder: Path) -> dict[str, obj
         "summary": summary_table(summary, columns, _where(wide)),
         "pairs": pair_rows(summary),
         "significance": SIGNIFICANCE,
-        "trials": trial_table(wide, table_metrics),
+        "trials": trial_table(wide, table_metrics, pages),
         "provenance": provenance(stored.trials, info),
         "figures": (_figures(stored, wide, summary, columns + extra, registry) if len(wide)
                     else {section: [] for section in SECTIONS}),

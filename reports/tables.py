@@ -7,6 +7,7 @@ succeeded out of how many ran.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -174,10 +175,12 @@ def _number(value: float) -> str:
 
 @dataclass(frozen=True)
 class TrialCell:
-    """A drill-down cell: the text shown and the value it sorts by (numbers sort numerically)."""
+    """A drill-down cell: the text shown, the value it sorts by (numbers sort numerically) and where it
+    links to (the trial's page, for the key; else empty)."""
 
     text: str
     sort: str
+    href: str = ""
 
 
 @dataclass(frozen=True)
@@ -203,17 +206,19 @@ def recovery_text(meta: str) -> str:
                      for r in data.get("recoveries", []))
 
 
-def trial_table(wide: pd.DataFrame, metrics: list[str]) -> TrialTable:
+def trial_table(wide: pd.DataFrame, metrics: list[str], pages: Mapping[str, str] | None = None) -> TrialTable:
     """One row per trial: identity, outcome and message, times, replans and recoveries, and the
-    ``metrics`` values."""
+    ``metrics`` values; each key links to its page in ``pages`` (key -> URL relative to the report)."""
     columns = TRIAL_FIELDS + tuple(metrics)
     numeric = tuple(c not in TEXT_FIELDS for c in columns)
     meta = wide["meta"] if "meta" in wide else pd.Series("{}", index=wide.index)
     frame = wide.assign(scenario=wide["cell"].str.split("|").str[0],
                         replans=[float(json.loads(m).get("replans", 0)) for m in meta],
                         recoveries=[recovery_text(m) for m in meta]).reindex(columns=list(columns))
+    links = pages or {}
     rows = tuple(
-        tuple(_trial_cell(value, is_number) for value, is_number in zip(record, numeric))
+        (dataclasses.replace(_trial_cell(record[0], False), href=links.get(str(record[0]), "")),
+         *(_trial_cell(value, is_number) for value, is_number in zip(record[1:], numeric[1:])))
         for record in frame.itertuples(index=False, name=None)
     )
     return TrialTable(columns, numeric, rows, tuple(frame["outcome"]))

@@ -90,6 +90,10 @@ class DWBPlanner:
         }
         return command
 
+    def local_plan(self) -> FloatArray:
+        """The rollout behind the last command, (K, 3) poses in ``map``; empty after a failed cycle."""
+        return self.last_trajectory
+
     def diagnostics(self) -> Mapping[str, float]:
         """Last cycle: total cost of the chosen rollout, each critic's weighted share, samples, legal ones."""
         return dict(self._diagnostics)

@@ -147,6 +147,10 @@ class TebPlanner:
         ``goal_reached`` (1 when the robot is within the goal tolerances and the command is zero)."""
         return dict(self._diagnostics)
 
+    def local_plan(self) -> FloatArray | None:
+        """The band the last command came from, (N, 3) poses in ``map``; ``None`` after a failed cycle."""
+        return None if self._band is None else self._band.as_array()[:, :3]
+
     def expected_sizes(self) -> range:
         """Band sizes a cycle is likely to need, built up front so no cycle pays for building a problem:
         from ``min_samples`` to three times the poses of a lookahead-long band at full speed, plus three

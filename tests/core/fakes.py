@@ -101,6 +101,7 @@ class GoToGoal:
 
     def compute(self, obs):
         self.calls += 1
+        self.pose = obs.pose
         if self.mode == "raise":
             raise RuntimeError("boom")
         if self.mode == "nan":
@@ -127,6 +128,17 @@ class GoToGoal:
         heading = math.atan2(self.goal.y - obs.pose.y, self.goal.x - obs.pose.x)
         err = math.remainder(heading - obs.pose.yaw, math.tau)
         return Twist(self.speed if abs(err) < 0.5 else 0.0, max(-1.5, min(1.5, 2.0 * err)))
+
+    def local_plan(self):
+        """Five poses on the straight line to the goal from the last observed pose (``mode`` ``no_plan``:
+        none; ``bad_plan``: a shape no plan has)."""
+        if self.mode == "no_plan" or not hasattr(self, "pose"):
+            return None
+        if self.mode == "bad_plan":
+            return np.zeros((4, 2))
+        ahead = np.linspace(0.0, 1.0, 5)[:, None]
+        start, goal = np.array([self.pose.x, self.pose.y]), np.array([self.goal.x, self.goal.y])
+        return np.column_stack([start + ahead * (goal - start), np.full(5, self.pose.yaw)])
 
     def diagnostics(self):
         values = {"calls": float(self.calls), "blas_threads": float(os.environ.get("OPENBLAS_NUM_THREADS", "nan")),

@@ -496,7 +496,7 @@ def test_a_read_only_folder_is_read_and_never_written(stored, tmp_path, read_onl
     ok(lpbench("show", folder))
     ok(lpbench("report", folder, "--out", tmp_path / "elsewhere" / "report.html"))
     assert (tmp_path / "elsewhere" / "report.html").stat().st_size > 0
-    refused(lpbench("report", folder), f"cannot write {folder / 'report.html'}")
+    refused(lpbench("report", folder), f"cannot write {folder / 'trials'}/")  # the first trial's page
     refused(lpbench("run", path, "--out", folder, "--resume", *PLUGINS), f"cannot write {folder / 'results.lock'}")
     refused(lpbench(*TRIAL, "--out", folder / "sub"), f"cannot create {folder / 'sub'}")
     files = ["results.db"] if left == "closed" else ["results.db", "results.db-shm", "results.db-wal"]
@@ -528,7 +528,7 @@ def test_a_disk_that_fills_mid_run_keeps_the_stored_trials_and_resume_completes_
     disk = tmpfs("600k")
     out = disk / "out"
     proc = lpbench("run", path, "--out", out, "--workers", 2, "--no-report", *PLUGINS)
-    refused(proc, f"cannot store trial ", "database or disk is full", "the trials stored before it are kept", code=1)
+    refused(proc, "cannot store trial ", "database or disk is full", "the trials stored before it are kept", code=1)
     with results.open(out) as store:
         kept = set(store.trials["key"])
         assert len(store.metrics_wide()) == len(kept)
@@ -545,14 +545,15 @@ def test_a_report_that_cannot_be_written_leaves_the_old_one_or_none(stored, tmpf
     disk = tmpfs("256k")
     (disk / "old.html").write_text("the report there was")
     fill(disk)
-    for name in ("old.html", "new.html"):
-        refused(lpbench("report", folder, "--out", disk / name), f"cannot write {disk / name}: No space left on device")
+    for name in ("old.html", "new.html"):  # the trials' pages are written first, beside the report
+        refused(lpbench("report", folder, "--out", disk / name), f"cannot write {disk / 'trials'}/",
+                "No space left on device")
     assert sorted(os.listdir(disk)) == ["filler", "old.html"]
     assert (disk / "old.html").read_text() == "the report there was"
     shut = tmp_path / "shut"
     shut.mkdir()
     read_only(shut)
-    refused(lpbench("report", folder, "--out", shut / "report.html"), f"cannot write {shut / 'report.html'}")
+    refused(lpbench("report", folder, "--out", shut / "report.html"), f"cannot write {shut / 'trials'}/")
     assert os.listdir(shut) == []
 
 

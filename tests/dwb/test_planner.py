@@ -161,3 +161,16 @@ def test_registration_exposes_every_nav2_parameter_with_defaults():
 def test_unknown_critic_is_a_user_error_with_a_suggestion(make_planner):
     with pytest.raises(UserError, match="did you mean 'PathAlign'"):
         make_planner(critics=["PathAlighn"])
+
+
+def test_local_plan_is_the_chosen_rollout_from_the_observed_pose(make_planner):
+    planner = make_planner()
+    goal = Pose2D(4.0, 0.0, 0.0)
+    planner.set_plan(straight_path((0, 0), (4, 0)), goal, known_map(world([])))
+    start = Pose2D(0.0, 0.05, 0.1)
+    cmd = planner.compute(observe(start, outline_points([])))
+    plan = planner.local_plan()
+    assert plan.shape[1] == 3 and len(plan) > 2
+    assert plan[0].tolist() == [start.x, start.y, start.yaw]
+    # the rollout drives forward, as the command does
+    assert cmd.vx > 0 and plan[-1, 0] > plan[0, 0]

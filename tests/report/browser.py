@@ -4,7 +4,8 @@ A probe script is put at the top of a copy of the page. It records script errors
 ``console.error`` calls and ``alert`` calls. After the page has loaded it reads what the tests check (the
 summary table's headers, whether each figure drew its SVG), sorts the trial table by sim time and filters
 it for "collision", and writes all of it as JSON into a ``<pre id="lpbench-probe">`` element;
-``--dump-dom`` then returns the DOM with it.
+``--dump-dom`` then returns the DOM with it. A trial page gets a probe of its own (:data:`TRIAL_PROBE`), which
+drives the page's ``window.lpbenchTrial`` and reads back what it drew.
 """
 
 from __future__ import annotations
@@ -27,9 +28,7 @@ VIRTUAL_TIME_MS = 15000
 TIMEOUT_S = 900
 """Wall seconds one Chromium run may take (some 5 s here): only a hang reaches it, however loaded the machine."""
 
-PROBE = """<script>
-(function () {
-  var seen = [];
+WATCH = """  var seen = [];
   window.addEventListener("error", function (e) { seen.push("error: " + e.message); });
   window.addEventListener("unhandledrejection", function (e) { seen.push("rejection: " + e.reason); });
   var consoleError = console.error;
@@ -38,7 +37,10 @@ PROBE = """<script>
     consoleError.apply(console, arguments);
   };
   window.alert = function (m) { seen.push("alert: " + m); };
-  window.addEventListener("load", function () { setTimeout(function () {
+"""
+"""Probe code that collects into ``seen`` every script error, rejected promise, ``console.error`` and ``alert``."""
+
+PROBE = "<script>\n(function () {\n" + WATCH + """  window.addEventListener("load", function () { setTimeout(function () {
     var texts = function (selector) {
       return Array.from(document.querySelectorAll(selector)).map(function (e) { return e.textContent.trim(); });
     };
@@ -76,6 +78,69 @@ PROBE = """<script>
       filtered: filtered.length,
     });
     document.body.appendChild(probe);
+  }, 0); });
+})();
+</script>"""
+
+
+TRIAL_PROBE = "<script>\n(function () {\n  var times = PROBE_TIMES, sliderTime = PROBE_SLIDER_TIME;\n" + WATCH + """  var texts = function (selector) {
+    return Array.from(document.querySelectorAll(selector)).map(function (e) { return e.textContent.trim(); });
+  };
+  var ink = function (canvas) {  // pixels that are not the white background
+    var pixels = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data, count = 0;
+    for (var i = 0; i < pixels.length; i += 4) {
+      if (pixels[i + 3] > 0 && (pixels[i] < 250 || pixels[i + 1] < 250 || pixels[i + 2] < 250)) count += 1;
+    }
+    return count;
+  };
+  var report = function (out) {
+    out.errors = seen;
+    var probe = document.createElement("pre");
+    probe.id = "lpbench-probe";
+    probe.textContent = JSON.stringify(out);
+    document.body.appendChild(probe);
+  };
+  window.addEventListener("load", function () { setTimeout(function () {
+    var api = window.lpbenchTrial, out = { ready: !!api };
+    if (!api) { report(out); return; }
+    out.range = api.range();
+    out.at = times.map(function (t) {
+      api.setTime(t);
+      return { asked: t, time: api.time(), pose: api.footprintPose(), map: api.map(), charts: api.charts(),
+               ink: ink(document.getElementById("map")) };
+    });
+    var slider = document.getElementById("time");
+    slider.value = String(sliderTime);
+    slider.dispatchEvent(new Event("input"));
+    out.slider = { time: api.time(), pose: api.footprintPose(), map: api.map() };
+    var chart = api.charts()[0], canvas = document.querySelector("#chart-" + chart.id + " canvas");
+    var rect = canvas.getBoundingClientRect();
+    canvas.dispatchEvent(new PointerEvent("pointerdown", { bubbles: true, pointerId: 1, button: 0, buttons: 1,
+      clientX: rect.left + (chart.plot.left + chart.plot.right) / 2, clientY: rect.top + chart.plot.top + 10 }));
+    window.dispatchEvent(new PointerEvent("pointerup", { bubbles: true, pointerId: 1 }));
+    out.clicked = { time: api.time(), plot: chart.plot };
+    var select = document.querySelector("#chart-diagnostics select");
+    out.diagnostics = {};
+    if (select) Array.from(select.options).forEach(function (option) {
+      api.selectDiagnostic(option.value);
+      var diagnostics = api.charts().filter(function (c) { return c.id === "diagnostics"; })[0];
+      out.diagnostics[option.value] = diagnostics.drawn[option.value];
+    });
+    out.chartInk = Array.from(document.querySelectorAll("#charts canvas")).map(ink);
+    out.header = document.querySelector("header").innerText;
+    out.key = document.getElementById("trial-key").textContent;
+    out.plans = texts("#plans li");
+    out.events = texts("#event-list tbody tr");
+    out.links = Array.from(document.querySelectorAll("[src], [href]")).map(function (e) {
+      return e.getAttribute("src") || e.getAttribute("href");
+    });
+    api.setTime(out.range.start);
+    api.play();
+    setTimeout(function () {
+      out.played = { time: api.time(), playing: api.playing() };
+      api.pause();
+      report(out);
+    }, 1000);
   }, 0); });
 })();
 </script>"""
@@ -121,9 +186,22 @@ def _run(binary: str, profile: Path, *args: str) -> subprocess.CompletedProcess[
 
 def load(binary: str, report: Path, work: Path) -> Page:
     """Open a probed copy of ``report`` and return what the probe recorded."""
-    probed = work / f"probed-{report.name}"
-    page = report.read_text(encoding="utf-8")
-    probed.write_text(page.replace("<head>", "<head>" + PROBE, 1), encoding="utf-8")
+    return _probed(binary, report, work, PROBE)
+
+
+def load_trial(binary: str, page: Path, work: Path, times: list[float], slider_time: float) -> Page:
+    """Open a probed copy of a trial ``page``: the probe sets the time to each of ``times`` (s) through the
+    page's ``lpbenchTrial`` and records what it drew, moves the slider to ``slider_time``, clicks the middle of
+    the first timeline, selects each diagnostic, reads the lists, then plays for a second."""
+    probe = TRIAL_PROBE.replace("PROBE_TIMES", json.dumps(times)).replace("PROBE_SLIDER_TIME", json.dumps(slider_time))
+    return _probed(binary, page, work, probe)
+
+
+def _probed(binary: str, page_file: Path, work: Path, probe: str) -> Page:
+    """Open a copy of ``page_file`` with ``probe`` at the top of its head; return what the probe recorded."""
+    probed = work / f"probed-{page_file.name}"
+    page = page_file.read_text(encoding="utf-8")
+    probed.write_text(page.replace("<head>", "<head>" + probe, 1), encoding="utf-8")
     dom = _run(binary, work / "profile", "--dump-dom", probed.as_uri()).stdout
     found = re.search(r'<pre id="lpbench-probe">(.*?)</pre>', dom, re.DOTALL)
     assert found, "the probe never reported: the page did not finish loading"

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from markupsafe import escape
 
 from lpbench_core import results
 from lpbench_core.summary import HEADLINE, summarise
@@ -15,6 +16,7 @@ from lpbench_reports import build_report
 from lpbench_reports.render import script_json
 from lpbench_reports.series import box_stats, thinned, turning_angle_points
 from lpbench_reports.tables import metric_columns, summary_table, trial_table
+from lpbench_reports.trial_page import trial_page_name
 
 from . import browser
 
@@ -36,6 +38,18 @@ def test_report_is_one_offline_file(report):
     text = report.read_text(encoding="utf-8")
     assert text.count("plotly.js v") == 1  # the library inlined once, not per figure
     assert "<script src" not in text and "<link" not in text  # nothing fetched from anywhere
+
+
+def test_each_trial_key_links_to_its_page_beside_the_report(report, campaign):
+    folder, _ = campaign
+    with results.open(folder) as stored:
+        keys = list(stored.trials["key"])
+    text = report.read_text(encoding="utf-8")
+    for key in keys:
+        link = f"trials/{trial_page_name(key)}"
+        assert f'<a href="{link}">{escape(key)}</a>' in text
+        assert (report.parent / link).stat().st_size > 10_000
+    assert len(list((report.parent / "trials").iterdir())) == len(keys)
 
 
 def test_page_loads_without_script_errors(page):

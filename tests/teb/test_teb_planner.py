@@ -141,3 +141,15 @@ def test_closed_loop_unicycle_reaches_the_goal(robot, make_obs, corridor):
         assert not footprint_collides(robot.footprint, pose.as_array(), corridor).any()
     assert pose.distance_to(goal) <= DEFAULTS["xy_goal_tolerance"]
     assert step * dt < 8.0
+
+
+def test_local_plan_is_the_band_from_the_observed_pose_and_none_before_a_band(robot, make_obs, corridor):
+    planner = make_teb(dict(DEFAULTS), robot)
+    assert planner.local_plan() is None
+    planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
+    start = Pose2D(0.0, 0.1, 0.05)
+    planner.compute(make_obs(corridor, start))
+    plan = planner.local_plan()
+    assert plan.shape == (len(planner.last_band), 3)
+    assert plan[0].tolist() == pytest.approx([start.x, start.y, start.yaw], abs=1e-9)
+    assert plan[-1, 0] == pytest.approx(3.0, abs=0.3)  # the band ends at the local goal
