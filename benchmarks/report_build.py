@@ -2,7 +2,8 @@
 
 Run ``python benchmarks/report_build.py [RESULTS_FOLDER] [--trials N]``. Without a folder it first runs
 the report tests' campaign (in-test kinematic components, 2 scenarios x 2 planners x N trials) into a
-temporary folder. Prints ``name: value unit`` lines; the time is wall time of ``build_report`` alone.
+temporary folder. Prints ``name: value unit`` lines; the time is wall time of ``build_report`` alone, which
+writes the report and every trial's page (``trials/`` beside it).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository r
 
 from lpbench_core import results  # noqa: E402
 from lpbench_core.registry import Registry  # noqa: E402
+from lpbench_core.results import TRIALS_DIR  # noqa: E402
 from lpbench_reports import build_report  # noqa: E402
 from tests.report.campaigns import fake_campaign  # noqa: E402
 
@@ -32,6 +34,9 @@ def measure(folder: Path, registry: Registry, out: Path) -> None:
     print(f"trials: {trials}")
     print(f"report_build_time: {elapsed:.2f} s")
     print(f"report_size: {report.stat().st_size / 1e6:.2f} MB")
+    pages = list((report.parent / TRIALS_DIR).iterdir())
+    print(f"trial_pages: {len(pages)} count")
+    print(f"trial_pages_size: {sum(p.stat().st_size for p in pages) / 1e6:.2f} MB")
 
 
 def main() -> None:

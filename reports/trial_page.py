@@ -28,6 +28,7 @@ from typing import Any, Mapping, Sequence, cast
 import jinja2
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from lpbench_core import results as results_store
 from lpbench_core.errors import UserError
@@ -171,7 +172,7 @@ def trial_data(trace: Trace, instance: WorldInstance | None, footprint: Sequence
     sample_series = {"vx": trace.samples["vx"], "wz": trace.samples["wz"],
                      "ee_error_mm": 1e3 * np.linalg.norm(trace.ee_actual - trace.ee_expected, axis=1),
                      "clearance": trace.samples["clearance"]}
-    planner_call = np.isfinite(cycles["pose_x"])  # NaN in the cycles the runner drove itself (recoveries)
+    planner_call = _planner_calls(cycles)
     cycle_series = {"cmd_vx": cycles["cmd_vx"], "cmd_wz": cycles["cmd_wz"],
                     "compute_ms": np.where(planner_call, 1e3 * cycles["compute_s"], np.nan),
                     **{name: values for name, values in cycles.items() if name.startswith("planner.")}}
@@ -204,6 +205,12 @@ def trial_data(trace: Trace, instance: WorldInstance | None, footprint: Sequence
 def _b64(values: np.ndarray, dtype: str) -> str:
     """``values`` as base64 of their bytes in the little-endian ``dtype``."""
     return base64.b64encode(np.ascontiguousarray(values, dtype=dtype).tobytes()).decode("ascii")
+
+
+def _planner_calls(cycles: Mapping[str, FloatArray]) -> NDArray[np.bool_]:
+    """Which cycles called the planner: those with the pose it was given (NaN in the cycles the runner drove
+    itself, the recoveries'); in a store from before lpbench recorded that pose, those that took any time."""
+    return np.isfinite(cycles["pose_x"]) if "pose_x" in cycles else cycles["compute_s"] > 0.0
 
 
 def _sorted_cycles(cycles: Mapping[str, FloatArray]) -> dict[str, FloatArray]:

@@ -20,6 +20,7 @@ from lpbench_core.geometry import FloatArray, Pose2D
 from lpbench_core.registry import Registry
 from lpbench_core.trace import Trace
 from lpbench_core.worlds import WorldInstance
+from lpbench_reports import build_report
 from lpbench_reports.trial_page import (LOCAL_PLAN_POINTS, TRIALS_DIR, build_trial_page, trial_page_name,
                                         write_trial_pages)
 
@@ -290,3 +291,21 @@ def test_markup_in_a_key_and_a_message_shows_as_text(trial, registry, chromium, 
     assert loaded.probe["errors"] == []  # an alert() would be recorded here
     assert loaded.probe["key"] == HOSTILE and HOSTILE in loaded.probe["events"][-1]
     assert HOSTILE not in loaded.dom
+
+
+def test_a_trial_stored_before_views_were_recorded_gets_its_page_and_report(trial, registry, chromium, tmp_path):
+    folder = tmp_path / "older"
+    shutil.copytree(trial.folder, folder, ignore=shutil.ignore_patterns(TRIALS_DIR))
+    given = ("pose_x", "pose_y", "pose_yaw", "odom_x", "odom_y", "odom_yaw", "odom_vx", "odom_wz")
+    with sqlite3.connect(folder / results.DB_NAME) as conn:  # as lpbench stored a trial before trace_rate existed
+        conn.execute(f"DELETE FROM trace_columns WHERE part NOT IN ('samples', 'cycles') "
+                     f"OR name IN ({', '.join('?' * len(given))})", given)
+        conn.execute("UPDATE trials SET meta = json_remove(meta, '$.scans')")
+    conn.close()
+    page = build_trial_page(folder, trial.key, registry)
+    t = probe_times(trial.trace)[1]
+    shown = browser.load_trial(chromium, page, tmp_path, [t], t).probe
+    assert shown["errors"] == []
+    assert shown["at"][0]["pose"]["t"] == trial.trace.t[sample_at(trial.trace, t)]
+    assert shown["at"][0]["map"]["scans"] == []
+    assert build_report(folder, registry).is_file()
