@@ -4,7 +4,8 @@ The scene is recorded once: the robot drives the office's main task in pybullet 
 and every cycle's observation is kept. Each planner, built with its defaults, is then fed the same
 observations in order, and each ``compute()`` is timed with ``perf_counter``. Prints ``name: value unit``
 lines: p50, p95 and max per planner (DWB also with nav2's BaseObstacle critic in place of lpbench's
-ObstacleFootprint), with the scene's scan-point count and TEB's band size.
+ObstacleFootprint), with the scene's scan-point count and TEB's band size; MPPI (batch_size x time_steps,
+2000 x 56 by default) with the cycles in which it found no command.
 Usage: ``python benchmarks/local_planners.py [CYCLES]`` (default 600, i.e. 30 s of driving at 20 Hz).
 """
 
@@ -84,7 +85,7 @@ def main() -> None:
     print(f"scene.cycles: {len(observations)} cycles")
     print(f"scene.scan_points_p50: {int(np.median(points))} points")
     for label, name, overrides in (("dwb", "dwb", {}), ("dwb_nav2_critics", "dwb", {"critics": NAV2_CRITICS}),
-                                   ("teb", "teb", {})):
+                                   ("teb", "teb", {}), ("mppi", "mppi", {})):
         times, diagnostics = replay(registry, name, observations, path, known, goal, overrides)
         ms = times * 1e3
         print(f"{label}.compute_p50: {np.percentile(ms, 50):.2f} ms")
@@ -92,6 +93,10 @@ def main() -> None:
         print(f"{label}.compute_max: {ms.max():.2f} ms")
         if label == "dwb":
             print(f"dwb.samples: {int(np.median([d.get('samples', 0) for d in diagnostics]))} trajectories")
+        elif label == "mppi":
+            print(f"mppi.batch: {registry.get('local_planner', 'mppi').defaults['batch_size']} x "
+                  f"{registry.get('local_planner', 'mppi').defaults['time_steps']} samples x steps")
+            print(f"mppi.failed_cycles: {sum(d.get('failed', 0.0) for d in diagnostics):.0f} cycles")
         elif label == "teb":
             for key, unit in (("band_size", "poses"), ("obstacles", "points")):
                 values = [d[key] for d in diagnostics if key in d]

@@ -76,19 +76,20 @@ class Component:
             return f"{type(exc).__name__}: {exc}"
         return None
 
-    def build(self, *args: Any, settings: Any = None) -> Any:
+    def build(self, *args: Any, settings: Any = None, seed: int | None = None) -> Any:
         """``factory(*args)``, with ``settings=`` (the trial's :class:`~lpbench_core.scenario.RunSettings`)
-        added when the factory declares a ``settings`` parameter."""
-        if settings is not None and _takes_settings(self.factory):
-            return self.factory(*args, settings=settings)
-        return self.factory(*args)
+        and ``seed=`` (the trial's seed) added where the factory declares a parameter of that name."""
+        offered = {"settings": settings, "seed": seed}
+        declared = _declared(self.factory)
+        return self.factory(*args, **{k: v for k, v in offered.items() if v is not None and k in declared})
 
 
-def _takes_settings(factory: Callable[..., Any]) -> bool:
+def _declared(factory: Callable[..., Any]) -> set[str]:
+    """The names of ``factory``'s parameters (none when it has no signature to read)."""
     try:
-        return "settings" in inspect.signature(factory).parameters
+        return set(inspect.signature(factory).parameters)
     except (TypeError, ValueError):
-        return False
+        return set()
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,8 @@ A planner's factory that declares a ``settings`` parameter (``factory(params, ro
 the trial's :class:`~lpbench_core.scenario.RunSettings`: the control rate (``settings.control_rate``, Hz;
 ``settings.control_period``, s), the goal tolerances the runner judges arrival by
 (``settings.xy_goal_tolerance``, m; ``settings.yaw_goal_tolerance``, rad), the per-call budget and the
-rest, so a planner need not repeat them as parameters of its own.
+rest, so a planner need not repeat them as parameters of its own. One that declares a ``seed`` parameter
+is given the trial's seed (an int), for a planner that samples: the same trial then samples the same.
 
 An exception a component raises (other than ``PlanningFailed`` where the interface allows it) ends the
 trial with outcome ``error``; its message names the component and the ``file:line`` where it was raised.

@@ -338,7 +338,8 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
 
     def build(kind: str, *args: Any) -> Any:
         component, params = resolved[kind]
-        made = call(f"{labels[kind]} (its factory)", component.build, params, *args, settings=scenario.settings)
+        made = call(f"{labels[kind]} (its factory)", component.build, params, *args, settings=scenario.settings,
+                    seed=scenario.seed)
         return Guarded(made, labels[kind])
 
     sim: Simulator | None = None

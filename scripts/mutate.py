@@ -55,10 +55,11 @@ GROUPS: dict[str, Group] = {
         ("lpbench_core/runner.py", "lpbench_core/outcome.py"),
         ("tests/core/test_runner.py", "tests/core/test_goal_check.py", "tests/core/test_trial_faults.py",
          "tests/core/test_replan_rate_and_latency.py", "tests/core/test_lost_trials.py",
-         "tests/core/test_initial_path.py", "tests/core/test_faults.py"),
+         "tests/core/test_initial_path.py", "tests/core/test_faults.py", "tests/core/test_trace_views.py",
+         "tests/core/test_recoveries.py", "tests/pybullet/test_recovery_sight.py"),
     ),
     "metrics": Group(("plugins/lpbench_metrics",), ("tests/metrics",)),
-    "dwb": Group(("plugins/lpbench_dwb/costmap.py", "plugins/lpbench_dwb/critics"), ("tests/dwb",)),
+    "dwb": Group(("lpbench_core/costmap.py", "plugins/lpbench_dwb/critics"), ("tests/dwb",)),
     "report": Group(("reports/tables.py",), ("tests/report",)),
 }
 """What ``make mutate`` covers. A group's tests are the fast ones that exercise its modules, never the

@@ -12,13 +12,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from lpbench_core.costmap import CostmapSettings, LocalCostmap
 from lpbench_core.errors import PlanningFailed
 from lpbench_core.geometry import FloatArray, Path, Pose2D, Twist
 from lpbench_core.maps import KnownMap
 from lpbench_core.observation import Observation
 from lpbench_core.robot import RobotModel
 
-from .costmap import CostmapSettings, LocalCostmap
 from .critics import Frame, make_critics
 from .kinematics import KinematicParameters, VelocitySampler
 from .plan import GlobalPlan, PruneSettings
@@ -36,7 +36,7 @@ class DWBPlanner:
         kinematics = KinematicParameters.from_params(params)
         self.sampler = VelocitySampler.from_params(params, kinematics)
         self.generator = TrajectoryGenerator.from_params(params, kinematics)
-        self.costmap_settings = CostmapSettings.from_params(params)
+        self.costmap_settings = CostmapSettings.from_params(params, "dwb")
         self.prune_settings = PruneSettings.from_params(params)
         self.footprint = self.costmap_settings.padded(robot.footprint)
         self.critics = make_critics(list(params["critics"]), params, self.footprint)

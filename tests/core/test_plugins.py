@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import sys
 import textwrap
 from pathlib import Path
@@ -39,6 +40,10 @@ def lpbench_local_planners():
 """
 
 
+BUNDLED = [ep.name for ep in importlib.metadata.distribution("lpbench").entry_points if ep.group == "lpbench"]
+"""The plugins lpbench itself declares (pybullet, ompl, dwb, teb, mppi, metrics, worlds)."""
+
+
 def install_distribution(root: Path, dist: str, module: str, source: str, entry_name: str | None = None) -> None:
     """Lay out an installed distribution (module + .dist-info with entry points) under ``root``."""
     (root / f"{module}.py").write_text(textwrap.dedent(source))
@@ -52,8 +57,7 @@ def install_distribution(root: Path, dist: str, module: str, source: str, entry_
 def site(tmp_path, monkeypatch):
     """A fresh site directory on sys.path; bundled plugins are switched off to keep the tests about discovery."""
     monkeypatch.syspath_prepend(str(tmp_path))
-    bundled = "pybullet,ompl,dwb,teb,metrics,worlds"
-    monkeypatch.setenv("LPBENCH_DISABLED_PLUGINS", bundled)
+    monkeypatch.setenv("LPBENCH_DISABLED_PLUGINS", ",".join(BUNDLED))
     yield tmp_path
     for name in list(sys.modules):
         if name.startswith("thirdparty_"):
@@ -100,7 +104,7 @@ def test_unknown_hook_names_are_rejected(site):
 
 def test_disabled_plugins_and_autoload(site, monkeypatch):
     install_distribution(site, "lpbench-creep", "thirdparty_creep", PLUGIN_SOURCE.format(name="creep"))
-    monkeypatch.setenv("LPBENCH_DISABLED_PLUGINS", "pybullet,ompl,dwb,teb,metrics,worlds,thirdparty_creep")
+    monkeypatch.setenv("LPBENCH_DISABLED_PLUGINS", ",".join([*BUNDLED, "thirdparty_creep"]))
     assert Registry.load().names("local_planner") == []
     monkeypatch.delenv("LPBENCH_DISABLED_PLUGINS")
     monkeypatch.setenv("LPBENCH_DISABLE_PLUGIN_AUTOLOAD", "1")

@@ -237,3 +237,15 @@ def test_a_factory_that_declares_settings_is_given_the_trials(registry):
                                  local_planner=ComponentConfig("probe"))
     assert run_trial(chosen, probed).trace.succeeded
     assert built == [chosen.settings]
+
+
+def test_a_factory_gets_the_settings_and_the_seed_it_declares():
+    def both(params, robot, settings=None, seed=0):
+        return settings, seed
+
+    def neither(params, robot):
+        return "built"
+
+    settings = RunSettings(control_rate=10.0, record_rate=40.0)
+    assert LocalPlannerComponent("both", both, "").build({}, None, settings=settings, seed=7) == (settings, 7)
+    assert LocalPlannerComponent("neither", neither, "").build({}, None, settings=settings, seed=7) == "built"

@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from lpbench_core.geometry import Path, Pose2D, Twist
-from lpbench_core.scenario import RunSettings
-from lpbench_dwb.costmap import (
+from lpbench_core.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
     LETHAL_OBSTACLE,
     NO_INFORMATION,
     CostmapSettings,
     LocalCostmap,
 )
+from lpbench_core.geometry import Path, Pose2D, Twist
+from lpbench_core.scenario import RunSettings
 from lpbench_dwb.critics import CRITICS, Frame
 from lpbench_dwb.kinematics import KinematicParameters
 from lpbench_dwb.plan import GlobalPlan, PruneSettings

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from lpbench_core.geometry import FloatArray, Footprint, Pose2D, Twist
 from lpbench_core.maps import KnownMap
 
-from ..costmap import LocalCostmap
+from lpbench_core.costmap import LocalCostmap
 from ..trajectories import Rollouts
 
 BoolArray = NDArray[np.bool_]

@@ -18,7 +18,7 @@ from scipy.ndimage import distance_transform_cdt
 from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Footprint
 
-from ..costmap import NO_INFORMATION, LocalCostmap
+from lpbench_core.costmap import NO_INFORMATION, LocalCostmap
 from ..plan import densify
 from ..trajectories import Rollouts
 from .base import Critic, Frame, Verdict

@@ -13,7 +13,7 @@ from lpbench_core.geometry import FloatArray, Footprint
 from lpbench_core.maps import KnownMap
 
 from ..collision import FootprintChecker, ObstacleSet
-from ..costmap import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, LocalCostmap
+from lpbench_core.costmap import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, LocalCostmap
 from ..plan import densify
 from ..trajectories import Rollouts
 from .base import Critic, Frame, Verdict, first_failures

@@ -1,4 +1,5 @@
-"""The rolling local costmap DWB scores against (as nav2_costmap_2d builds it, rebuilt every cycle).
+"""The rolling local costmap the DWB and MPPI planners score against (as nav2_costmap_2d builds it, rebuilt
+every cycle), with its ``local_costmap.*`` parameters.
 
 The window is axis-aligned in ``map``, centred on the robot and snapped to the resolution. Row ``i``,
 column ``j`` covers the square with lower-left corner ``origin + (j, i) * resolution`` (m). Layers:
@@ -39,7 +40,8 @@ class CostmapSettings:
     cost_scaling_factor: float
 
     @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> CostmapSettings:
+    def from_params(cls, params: Mapping[str, Any], planner: str = "local planner") -> CostmapSettings:
+        """The ``local_costmap.*`` keys of a planner's merged ``params``; a :class:`UserError` names ``planner``."""
         settings = cls(
             width=float(params["local_costmap.width"]),
             height=float(params["local_costmap.height"]),
@@ -49,7 +51,7 @@ class CostmapSettings:
             cost_scaling_factor=float(params["local_costmap.inflation_layer.cost_scaling_factor"]),
         )
         if min(settings.width, settings.height, settings.resolution) <= 0 or settings.inflation_radius < 0:
-            raise UserError("dwb: local_costmap width, height and resolution must be > 0, inflation_radius >= 0")
+            raise UserError(f"{planner}: local_costmap width, height and resolution must be > 0, inflation_radius >= 0")
         return settings
 
     def padded(self, footprint: Footprint) -> Footprint:

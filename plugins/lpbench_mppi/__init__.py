@@ -1,0 +1,1 @@
+"""nav2's MPPI controller (nav2_mppi_controller) as the bundled local planner ``mppi``."""

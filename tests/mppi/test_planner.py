@@ -1,0 +1,129 @@
+"""The planner as the runner drives it: closed loops to the goal on constructed scenes, stopping when
+boxed in, determinism, registration, nav2's own parameter file."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path as FilePath
+
+import numpy as np
+import pytest
+
+from lpbench_core.errors import PlanningFailed, UserError
+from lpbench_core.geometry import Path, Pose2D, Twist
+from lpbench_core.checks import check
+from lpbench_core.interfaces import LocalPlanner
+from lpbench_core.params import read_param_file
+from lpbench_core.registry import Registry
+from lpbench_mppi.plugin import CRITICS, DEFAULTS, IGNORED
+from tests.dwb.conftest import base_step, drive, known_map, observe, outline_points, straight_path, world
+
+NAV2_FILE = FilePath(__file__).resolve().parents[1] / "data" / "nav2_mppi_params.yaml"
+
+
+def test_straight_path_reaches_the_goal_and_keeps_to_the_path(make_planner):
+    planner = make_planner()
+    assert isinstance(planner, LocalPlanner)
+    goal = Pose2D(4.0, 0.0, 0.0)
+    planner.set_plan(straight_path((0, 0), (4, 0)), goal, known_map(world([])))
+    _, t, trace, commands = drive(planner, Pose2D(0, 0, 0), goal)
+    assert t < 11.0  # 4 m at vx_max 0.5 m/s
+    assert max(abs(p.y) for p in trace) < 0.1
+    assert max(c.vx for c in commands) == pytest.approx(0.5, abs=0.02)
+    d = planner.diagnostics()
+    assert set(d) >= {"cost", "iterations", "fallbacks", "collisions", "failed", *(f"critic.{c}" for c in CRITICS)}
+    assert d["cost"] == pytest.approx(sum(d[f"critic.{c}"] for c in CRITICS))
+    plan = planner.local_plan()
+    assert plan.shape == (56, 3) and np.isfinite(plan).all()
+
+
+def test_l_shaped_path_reaches_the_goal_between_the_walls(make_planner):
+    walls = [
+        {"id": "inner", "center": [1.25, 1.5], "size": [2.5, 1.0]},
+        {"id": "outer", "center": [4.5, 2.0], "size": [0.2, 5.0]},
+    ]
+    w = world(walls)
+    corner = Path.from_xy(np.array([[0.0, 0.0], [3.5, 0.0], [3.5, 3.0]])).resampled(0.05)
+    goal = Pose2D(3.5, 3.0, math.pi)
+    planner = make_planner()
+    planner.set_plan(corner, goal, known_map(w))
+    _, t, trace, _ = drive(planner, Pose2D(0, 0, 0), goal, w.obstacles)
+    assert t < 30.0
+    xy = np.array([[p.x, p.y] for p in trace])
+    assert np.all((xy[:, 0] < 4.4 - 0.29) & ((xy[:, 0] > 2.5 + 0.29) | (xy[:, 1] < 1.0 - 0.29)))
+
+
+def test_a_boxed_in_robot_fails_or_stops_short_of_the_wall(make_planner, robot):
+    walls = [
+        {"id": "left", "center": [0.5, 0.5], "size": [3.0, 0.1]},
+        {"id": "right", "center": [0.5, -0.5], "size": [3.0, 0.1]},
+        {"id": "end", "center": [1.2, 0.0], "size": [0.1, 1.1]},  # its face at x = 1.15 m
+    ]
+    w = world(walls)
+    planner = make_planner()
+    planner.set_plan(straight_path((0, 0), (3, 0)), Pose2D(3, 0), known_map(w))
+    points = outline_points(w.obstacles)
+    pose, velocity = Pose2D(0.0, 0.0), Twist()
+    try:
+        for k in range(60):
+            cmd = planner.compute(observe(pose, points, k * 0.05, velocity))
+            pose, velocity = base_step(pose, velocity, cmd)
+            assert not robot.footprint.contains(pose.inverse().transform_points(points)).any()
+    except PlanningFailed:
+        assert planner.diagnostics()["failed"] == 1.0
+        assert len(planner.local_plan()) == 0
+    assert pose.x + robot.footprint.vertices[:, 0].max() < 1.15
+
+
+def test_the_same_seed_gives_the_same_commands_and_another_seed_others(make_planner):
+    goal = Pose2D(3.0, 1.0, 0.0)
+
+    def commands(seed: int) -> list[tuple[float, float]]:
+        planner = make_planner(seed=seed)
+        planner.set_plan(straight_path((0, 0), (3, 1)), goal, known_map(world([])))
+        pose, velocity, out = Pose2D(0, 0, 0), Twist(), []
+        for k in range(10):
+            cmd = planner.compute(observe(pose, np.empty((0, 2)), k * 0.05, velocity))
+            pose, velocity = base_step(pose, velocity, cmd)
+            out.append((cmd.vx, cmd.wz))
+        return out
+
+    assert commands(4) == commands(4)
+    assert commands(4) != commands(5)
+
+
+def test_bad_parameters_are_one_line_errors(make_planner):
+    with pytest.raises(UserError, match="mppi: temperature must be > 0"):
+        make_planner(temperature=0.0)
+    with pytest.raises(UserError, match="unknown critic 'ObstacleCritic'"):
+        make_planner(critics=["ObstacleCritic"])
+    with pytest.raises(UserError, match="motion_model must be DiffDrive"):
+        make_planner(motion_model="Omni")
+    with pytest.raises(UserError, match="mppi: local_costmap"):
+        make_planner(**{"local_costmap.resolution": 0.0})
+
+
+def test_registered_with_its_defaults_and_conforms():
+    component = Registry.load().get("local_planner", "mppi")
+    assert component.defaults == DEFAULTS and component.ignored == IGNORED
+    assert component.check is not None
+    assert check(Registry.load(), "local_planner", "mppi", budget_s=None) == []
+
+
+def test_nav2s_shipped_mppi_section_loads_unchanged():
+    component = Registry.load().get("local_planner", "mppi")
+    params = component.parameters(read_param_file(NAV2_FILE, component.defaults), "local planner 'mppi'")
+    assert (params["batch_size"], params["time_steps"], params["vx_min"], params["wz_max"]) == (2000, 56, -0.35, 1.9)
+    assert params["critics"] == CRITICS
+    assert params["PathAlignCritic.cost_weight"] == 14.0 and params["CostCritic.consider_footprint"] is True
+    assert params == {**DEFAULTS, "motion_model": "diff_drive"}  # lpbench's defaults are that configuration
+    component.check(params)
+
+
+def test_the_cli_conformance_check_passes():
+    lpbench = FilePath(sys.executable).with_name("lpbench")
+    done = subprocess.run([str(lpbench), "check", "mppi"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "conforms" in done.stdout
