@@ -19,6 +19,7 @@ from lpbench_reports.tables import metric_columns, summary_table, trial_table
 from lpbench_reports.trial_page import trial_page_name
 
 from . import browser
+from .campaigns import LOCALISATION_OFFSET
 
 HOSTILE = "<script>alert(1)</script>"
 
@@ -186,3 +187,19 @@ def test_the_trial_table_shows_each_trials_replans_and_recoveries():
     assert row["replans"] == "3"
     assert row["recoveries"] == ("t=12.2 s clear_costmap (local planner: blocked): local planner restarted on the "
                                  "current path; t=20.0 s wait (no progress: moved less than 0.3 m in 8 s): waited 5 s")
+
+
+def test_each_cells_paired_test_is_seen_from_its_own_planner(campaign):
+    folder, registry = campaign
+    with results.open(folder) as stored:
+        summary = summarise(stored, ("time_taken",))
+    table = summary_table(summary, metric_columns(summary.metrics, registry.metric_values()), {})
+    fast, slow = table.rows[0].cells  # scenario A (open): 1.0 and 0.5 m/s over the same 6 m
+    (fast_vs,), (slow_vs,) = fast.verdicts, slow.verdicts
+    assert (fast_vs.other, slow_vs.other) == ("slow", "fast")
+    # about (6 m - 0.25 m tolerance - the localisation offset) * (1/1.0 - 1/0.5) s for the fast one
+    assert fast_vs.median_difference == pytest.approx(-(6.0 - 0.25 - LOCALISATION_OFFSET), abs=0.3)
+    assert slow_vs.median_difference == -fast_vs.median_difference
+    assert fast_vs.effect == -1.0 and slow_vs.effect == 1.0  # every pair: the fast trial took less time
+    assert fast_vs.p_value == slow_vs.p_value < 0.05
+    assert "median difference -5" in fast_vs.describe() and "vs slow" in fast_vs.describe()
