@@ -80,7 +80,13 @@ def lpbench(*args: object) -> subprocess.CompletedProcess[str]:
 
 def start(*args: object, **env: str) -> subprocess.Popen[str]:
     return subprocess.Popen(command(*args), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            env=environment(**env), start_new_session=True)
+                            env=environment(**env), start_new_session=True, preexec_fn=default_sigint)
+
+
+def default_sigint() -> None:
+    """In a child: SIGINT as a terminal delivers it, also when the suite itself was started in the
+    background by a shell, which leaves SIGINT ignored for all its children (and Python then too)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def refused(proc: subprocess.CompletedProcess[str], *says: str, code: int = 2) -> str:

@@ -23,6 +23,7 @@ from lpbench_core.worker import TrialJob, registry_for
 from lpbench_core.workers import Lost
 
 from .test_campaigns import FAKES, GENEROUS_LIMIT_S, HANG_LIMIT_S, importable_fakes, spec  # noqa: F401 - an autouse fixture
+from .test_stores import default_sigint
 
 
 @pytest.fixture(scope="module")
@@ -197,7 +198,8 @@ def start_hanging_run(tmp_path: Path) -> tuple[subprocess.Popen[bytes], set[int]
     path.write_text(yaml.safe_dump(spec(trials=1, modes=("hang",))))
     command = [sys.executable, "-m", "lpbench_core", "run", str(path), "--out", str(tmp_path / "out"),
                "--workers", "2", "--plugin", FAKES]
-    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=default_sigint)
     try:
         return proc, wait_for_workers(proc.pid, 2)
     except BaseException:
