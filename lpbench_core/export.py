@@ -47,8 +47,10 @@ def export(folder: Path, fmt: str, registry: Registry, key: str | None = None, o
         writer = load()
         written = []
         for trial_id, row in chosen.iterrows():
-            name = trial_file_name(str(row["key"]), suffix)
-            target = out if key is not None and out is not None else (out or Path(folder) / TRIALS_DIR) / name
+            if key is not None and out is not None:
+                target = out
+            else:
+                target = (out or Path(folder) / TRIALS_DIR) / trial_file_name(str(row["key"]), suffix)
             scenario = Scenario.from_dict(json.loads(row["scenario"]))
             writer(stored.trace(int(trial_id)), target, robot=load_robot(scenario.robot, scenario.payload_mass),
                    instance=registry.scene(scenario.world, scenario.variant), key=str(row["key"]))

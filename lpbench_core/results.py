@@ -21,7 +21,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path as FsPath
-from typing import Any, Iterator, Mapping
+from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
@@ -100,10 +100,15 @@ NO_RETURN = 0xFFFF
 """The stored range of a beam without a return (and of one beyond 65.5 m)."""
 
 
+def range_units(ranges: np.ndarray) -> np.ndarray:
+    """Ranges (m; ``inf`` where no return) as uint16 :data:`RANGE_STEP` units, :data:`NO_RETURN` for none."""
+    scaled = np.rint(ranges / RANGE_STEP)
+    return np.where(scaled < NO_RETURN, scaled, NO_RETURN).astype(np.uint16)
+
+
 def _ranges_stored(ranges: np.ndarray) -> np.ndarray:
-    """(M, B) ranges (m) as (2, M, B) bytes: high, then low, of each range in :data:`RANGE_STEP` units."""
-    scaled = np.rint(np.where(np.isfinite(ranges), ranges, np.inf) / RANGE_STEP)
-    units = np.where(scaled < NO_RETURN, scaled, NO_RETURN).astype(np.uint16)
+    """(M, B) ranges (m) as (2, M, B) bytes: high, then low, of each range's :func:`range_units`."""
+    units = range_units(ranges)
     return np.stack([units >> 8, units & 0xFF]).astype(np.uint8)
 
 
@@ -290,27 +295,23 @@ class Results:
         frames = [self.samples(i).assign(trial_id=i) for i in ids]
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
-    def _columns(self, trial_id: int, part: str) -> dict[str, np.ndarray]:
+    def _columns(self, trial_id: int, part: str, decode: Callable[[bytes], np.ndarray] = _array
+                 ) -> dict[str, np.ndarray]:
+        """The columns of one part of a trial's trace, each BLOB read with ``decode``."""
         rows = self.conn.execute(
             "SELECT name, data FROM trace_columns WHERE trial_id = ? AND part = ?", (trial_id, part)
         ).fetchall()
-        return {name: _array(data) for name, data in rows}
-
-    def _packed_columns(self, trial_id: int, part: str) -> dict[str, np.ndarray]:
-        rows = self.conn.execute(
-            "SELECT name, data FROM trace_columns WHERE trial_id = ? AND part = ?", (trial_id, part)
-        ).fetchall()
-        return {name: _unpacked(data) for name, data in rows}
+        return {name: decode(data) for name, data in rows}
 
     def _views(self, trial_id: int, meta: Mapping[str, Any]) -> tuple[tuple[ScanSeries, ...], LocalPlans]:
         """The scans and local plans of one trial (none for a trial recorded without them)."""
         scans = []
         for geometry in meta.get("scans", []):
-            columns = self._packed_columns(trial_id, f"scan:{geometry['name']}")
+            columns = self._columns(trial_id, f"scan:{geometry['name']}", _unpacked)
             scans.append(ScanSeries(geometry["name"], Pose2D(*geometry["mount"]), geometry["angle_min"],
                                     geometry["angle_increment"], geometry["range_min"], geometry["range_max"],
                                     columns["t"], _ranges_read(columns["ranges"])))
-        plans = self._packed_columns(trial_id, "local_plans")
+        plans = self._columns(trial_id, "local_plans", _unpacked)
         local = (LocalPlans(plans["t"], plans["offsets"].astype(np.int64), plans["poses"].astype(float))
                  if plans else LocalPlans.empty())
         return tuple(scans), local

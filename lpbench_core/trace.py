@@ -85,7 +85,7 @@ class LocalPlans:
     @classmethod
     def from_plans(cls, times: Sequence[float], plans: Sequence[FloatArray]) -> LocalPlans:
         counts = [len(p) for p in plans]
-        poses = np.vstack([np.asarray(p, dtype=float).reshape(-1, 3) for p in plans]) if plans else np.empty((0, 3))
+        poses = np.vstack(plans) if plans else np.empty((0, 3))
         return cls(np.asarray(times, dtype=float), np.concatenate([[0], np.cumsum(counts, dtype=np.int64)]), poses)
 
     def __len__(self) -> int:
@@ -189,10 +189,11 @@ class TraceRecorder:
         self._diagnostics.append(diagnostics)
 
     def view(self, obs: Observation, local_plan: FloatArray | None) -> None:
-        """What the robot saw (``obs``'s scans) and planned locally (K, 3 poses in ``map``, or ``None``)."""
+        """What the robot saw (``obs``'s scans) and planned locally ((K, 3) poses in ``map``, kept as a copy,
+        or ``None``)."""
         self._view_times.append(obs.t)
         self._scans.append(obs.scans)
-        self._local_plans.append(np.empty((0, 3)) if local_plan is None else np.asarray(local_plan, float)[:, :3])
+        self._local_plans.append(np.empty((0, 3)) if local_plan is None else np.array(local_plan, dtype=float))
 
     def plan(self, record: PlanRecord) -> None:
         self.plans.append(record)

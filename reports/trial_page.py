@@ -35,7 +35,7 @@ from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray
 from lpbench_core.names import unknown_name_message
 from lpbench_core.registry import Registry
-from lpbench_core.results import NO_RETURN, TRIALS_DIR, Results, trial_file_name
+from lpbench_core.results import NO_RETURN, RANGE_STEP, TRIALS_DIR, Results, range_units, trial_file_name
 from lpbench_core.robot import load_robot
 from lpbench_core.scenario import Scenario
 from lpbench_core.trace import LocalPlans, ScanSeries, Trace
@@ -67,9 +67,6 @@ SCAN_RANGES = 100_000
 
 MAX_BEAM_POOL = 4
 """Most neighbouring beams pooled into one (2 degrees for the bundled 0.5-degree lasers)."""
-
-RANGE_UNIT_M = 1e-3
-"""Metres per unit of the page's scan ranges."""
 
 PLAN_COLOURS = (GLOBAL_PATH_COLOUR,) + tuple(PLANNER_COLOURS)
 """The first global plan, then the replans in turn."""
@@ -302,7 +299,7 @@ def _views(scans: Sequence[ScanSeries], plans: LocalPlans, cycles: Mapping[str, 
                        "beams": math.ceil(scan.ranges.shape[1] / pool),
                        "angle_min": scan.angle_min + 0.5 * (pool - 1) * scan.angle_increment,
                        "angle_step": pool * scan.angle_increment, "range_min": scan.range_min,
-                       "range_max": scan.range_max, "unit": RANGE_UNIT_M, "no_return": NO_RETURN,
+                       "range_max": scan.range_max, "unit": RANGE_STEP, "no_return": NO_RETURN,
                        "ranges": _b64(_pooled_units(scan.ranges[kept], pool), U16)})
     return {"lasers": lasers, "local_plans": _local_plans(plans, every)}
 
@@ -316,9 +313,9 @@ def _scan_reduction(scans: Sequence[ScanSeries]) -> tuple[int, int]:
 
 
 def _pooled_units(ranges: np.ndarray, pool: int) -> np.ndarray:
-    """(M, B) ranges (m; inf = no return) as (M, ceil(B / pool)) :data:`RANGE_UNIT_M` units, each the nearest
-    return of ``pool`` neighbouring beams (:data:`NO_RETURN` where none of them returned)."""
-    units = np.rint(np.minimum(ranges, NO_RETURN * RANGE_UNIT_M) / RANGE_UNIT_M).astype(np.uint16)
+    """(M, B) ranges (m; inf = no return) as (M, ceil(B / pool)) :func:`~lpbench_core.results.range_units`,
+    each the nearest return of ``pool`` neighbouring beams (:data:`NO_RETURN` where none of them returned)."""
+    units = range_units(ranges)
     pooled = units[:, ::pool].copy()
     for k in range(1, pool):  # the k-th beam of each group; the last group may have fewer
         part = units[:, k::pool]
