@@ -65,6 +65,17 @@ def straight_path(start: tuple[float, float], end: tuple[float, float], spacing:
     return Path.from_xy(np.array([start, end])).resampled(spacing)
 
 
+def l_corner() -> tuple[World, Path, Pose2D]:
+    """An L-shaped route round a corner: east 3.5 m, then north 3 m between an inner block (x < 2.5 m,
+    1 m <= y <= 2 m) and an outer wall at x = 4.4 m; the world, the path and the goal (facing west)."""
+    walls = [
+        {"id": "inner", "center": [1.25, 1.5], "size": [2.5, 1.0]},
+        {"id": "outer", "center": [4.5, 2.0], "size": [0.2, 5.0]},
+    ]
+    corner = Path.from_xy(np.array([[0.0, 0.0], [3.5, 0.0], [3.5, 3.0]])).resampled(0.05)
+    return world(walls), corner, Pose2D(3.5, 3.0, math.pi)
+
+
 def base_step(pose: Pose2D, velocity: Twist, cmd: Twist, dt: float = 0.05) -> tuple[Pose2D, Twist]:
     """One period of a unicycle base that, as a diff-drive controller does, moves its twist towards the
     command by at most the default acceleration limits before integrating it."""

@@ -3,7 +3,6 @@ boxed in, determinism, registration, nav2's own parameter file."""
 
 from __future__ import annotations
 
-import math
 import subprocess
 import sys
 from pathlib import Path as FilePath
@@ -12,13 +11,13 @@ import numpy as np
 import pytest
 
 from lpbench_core.errors import PlanningFailed, UserError
-from lpbench_core.geometry import Path, Pose2D, Twist
+from lpbench_core.geometry import Pose2D, Twist
 from lpbench_core.checks import check
 from lpbench_core.interfaces import LocalPlanner
 from lpbench_core.params import read_param_file
 from lpbench_core.registry import Registry
 from lpbench_mppi.plugin import CRITICS, DEFAULTS, IGNORED
-from tests.dwb.conftest import base_step, drive, known_map, observe, outline_points, straight_path, world
+from tests.dwb.conftest import base_step, drive, known_map, l_corner, observe, outline_points, straight_path, world
 
 NAV2_FILE = FilePath(__file__).resolve().parents[1] / "data" / "nav2_mppi_params.yaml"
 
@@ -40,13 +39,7 @@ def test_straight_path_reaches_the_goal_and_keeps_to_the_path(make_planner):
 
 
 def test_l_shaped_path_reaches_the_goal_between_the_walls(make_planner):
-    walls = [
-        {"id": "inner", "center": [1.25, 1.5], "size": [2.5, 1.0]},
-        {"id": "outer", "center": [4.5, 2.0], "size": [0.2, 5.0]},
-    ]
-    w = world(walls)
-    corner = Path.from_xy(np.array([[0.0, 0.0], [3.5, 0.0], [3.5, 3.0]])).resampled(0.05)
-    goal = Pose2D(3.5, 3.0, math.pi)
+    w, corner, goal = l_corner()
     planner = make_planner()
     planner.set_plan(corner, goal, known_map(w))
     _, t, trace, _ = drive(planner, Pose2D(0, 0, 0), goal, w.obstacles)
