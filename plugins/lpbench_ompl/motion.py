@@ -87,10 +87,12 @@ class TurnDriveTurn(ob.MotionValidator):
 
     def blocked(self, states: FloatArray) -> list[tuple[int, int]]:
         """Runs of consecutive motions between the states (N, 3) that are not free, each as the indices
-        ``(a, b)`` of the states it runs from and to."""
+        ``(a, b)`` of the states it runs from and to; a run goes on past a state that is not free itself, so
+        that each run ends where a search for a way round it can end."""
         runs: list[tuple[int, int]] = []
         for k, (a, b) in enumerate(zip(states[:-1], states[1:])):
-            if self.reverse(a, b) is not None:
+            ends_blocked = bool(runs) and runs[-1][1] == k and not self.free(states[k:k + 1])
+            if not ends_blocked and self.reverse(a, b) is not None:
                 continue
             if runs and runs[-1][1] == k:
                 runs[-1] = (runs[-1][0], k + 1)

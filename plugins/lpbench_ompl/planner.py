@@ -13,8 +13,11 @@ arcs where the footprint drives them free (:mod:`lpbench_ompl.corners`). Each st
 the grown footprint cannot drive (a turn on the spot with no room for it, say) is replaced by OMPL's
 search between the route's states at its ends: first within :data:`WINDOW_MARGIN` of the stretch for
 :data:`WINDOW_ITERATIONS` iterations, then over the whole map; its solution's vertices are shortcut
-where free. No route means no path: the route's cells leave room for the grown footprint's inscribed
-circle wherever it can be.
+where free. The route's cells leave room for the grown footprint's inscribed circle wherever it can be;
+where no route does, or OMPL finds no way round a stretch of it, the plan is made again with the
+footprint grown by ``min_safety_margin`` instead, so that a passage or a turn narrower than the safety
+margin allows is driven close rather than refused (nav2's planners likewise cross the inflation's cost
+and stop only at the footprint). No path at that margin means no path.
 
 With ``route: none``, or off the diff drive (``motion_model: holonomic``, where the footprint may slide
 sideways as OMPL's SE(2) interpolates, or a Reeds-Shepp / Dubins car space), OMPL plans the whole path
@@ -105,6 +108,7 @@ class Settings:
     smoothing_margin: float
     waypoint_spacing: float
     safety_margin: float
+    min_safety_margin: float
     state_space: str
     motion_model: str
     allow_reversing: bool
@@ -128,7 +132,7 @@ class Settings:
         for name in ("time_limit", "waypoint_spacing", "turning_radius", "collision_check_resolution"):
             if not getattr(settings, name) > 0.0:
                 raise UserError(f"ompl: {name} must be positive, got {getattr(settings, name)}")
-        for name in ("refine_iterations", "safety_margin", "smoothing_margin", "clearance_weight", "inflation_radius",
+        for name in ("refine_iterations", "safety_margin", "min_safety_margin", "smoothing_margin", "clearance_weight", "inflation_radius",
                      "cost_scaling_factor", "cost_travel_multiplier"):
             if not getattr(settings, name) >= 0:
                 raise UserError(f"ompl: {name} must not be negative, got {getattr(settings, name)}")
@@ -163,6 +167,14 @@ class Problem:
     grown: Body
     wide: Body
     seed: int
+
+
+class NoRoute(PlanningFailed):
+    """No route on the map leaves room for the grown footprint's inscribed circle."""
+
+
+class NoStretch(PlanningFailed):
+    """OMPL found no way round a stretch of the route that the grown footprint cannot drive."""
 
 
 def ompl_seed(seed: int) -> int:
@@ -233,6 +245,21 @@ class OmplPlanner:
             self._endpoint_clearance(world, footprint, "goal", goal),
         )
         margin = min(s.safety_margin, ENDPOINT_MARGIN_FRACTION * clearance)
+        narrow = min(margin, s.min_safety_margin)
+        try:
+            return self._plan_at(margin, start, goal, world, footprint, seed)
+        except (NoRoute, NoStretch):
+            if narrow == margin:
+                raise
+        path = self._plan_at(narrow, start, goal, world, footprint, seed)
+        self._diagnostics["status"] = f"{self._diagnostics['status']} (no path at margin {margin:g} m)"
+        return path
+
+    def _plan_at(self, margin: float, start: Pose2D, goal: Pose2D, world: CollisionWorld, footprint: Body,
+                 seed: int) -> Path:
+        """The path for the footprint grown by ``margin`` (m)."""
+        s = self.settings
+        known_map = world.known_map
         self._diagnostics["safety_margin"] = margin
         problem = Problem(world, footprint, Body(inflate(self.footprint.vertices, margin)),
                           Body(inflate(self.footprint.vertices, max(margin, s.smoothing_margin))), seed)
@@ -277,7 +304,8 @@ class OmplPlanner:
         cells, cost = route_costs(grid, self.inflation, Footprint(problem.grown.vertices))
         vertices = route(grid, cells, cost, start, goal)
         if vertices is None:
-            raise self._fail("no route", f"no way from start {_describe(start)} to goal {_describe(goal)} on the "
+            self._diagnostics["status"] = "no route"
+            raise NoRoute(f"no way from start {_describe(start)} to goal {_describe(goal)} on the "
                                          f"map leaves room for the footprint's inscribed circle")
         si = ob.SpaceInformation(self._space(bounds))
         motions = self._motions(si, problem, reversing=False)
@@ -301,7 +329,10 @@ class OmplPlanner:
         try:
             piece, motions = self._search(problem, (*low, *high), states[a], states[b], WINDOW_ITERATIONS)
         except PlanningFailed:
-            piece, motions = self._search(problem, bounds, states[a], states[b])
+            try:
+                piece, motions = self._search(problem, bounds, states[a], states[b])
+            except PlanningFailed as failed:
+                raise NoStretch(str(failed)) from None
         return (motions.shortcut(piece) if self.settings.simplify else piece), len(motions.directions) > 1
 
     def _search(self, problem: Problem, bounds: Bounds, start: FloatArray, goal: FloatArray,

@@ -23,6 +23,7 @@ DEFAULTS: Mapping[str, Any] = {
     "smoothing_margin": 0.5,  # m the footprint is grown by where simplification cuts a corner inside segments (route: none)
     "waypoint_spacing": 0.05,  # m between output waypoints
     "safety_margin": 0.25,  # m the footprint is grown by: keeps routes a braking distance off obstacles
+    "min_safety_margin": 0.05,  # m: where no route leaves room at safety_margin, the margin the plan is made with instead (a narrow passage is driven close, not refused)
     "state_space": "se2",  # or "reeds_shepp", "dubins"
     "motion_model": "diff_drive",  # se2 only: turn on the spot, drive straight, turn; or "holonomic" (OMPL's)
     "allow_reversing": True,  # diff_drive: where no forward path leaves the start, back out of it

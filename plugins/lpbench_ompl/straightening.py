@@ -53,12 +53,19 @@ class PathCost:
 def straightened(cost: PathCost, route: FloatArray) -> FloatArray:
     """The vertices (M, 2) of ``route`` (K, 2) kept by straight shortcuts: from each kept vertex on, a far
     later one whose straight segment costs no more than the route's stretch it replaces (by :data:`SLACK`),
-    found by doubling the reach while shortcuts pay, then bisecting."""
-    along = np.concatenate([[0.0], np.cumsum(cost.segments(route[:-1], route[1:]))])
+    found by doubling the reach while shortcuts pay, then bisecting. A finite shortcut always pays for a
+    stretch with a segment of infinite cost (a route along the footprint's limit may graze it between
+    cells)."""
+    segments = cost.segments(route[:-1], route[1:])
+    finite = np.isfinite(segments)
+    along = np.concatenate([[0.0], np.cumsum(np.where(finite, segments, 0.0))])
+    infinite = np.concatenate([[0], np.cumsum(~finite)])
 
     def pays(a: int, b: int) -> bool:
         direct = float(cost.segments(route[a], route[b])[0])
-        return math.isfinite(direct) and direct <= (1.0 + SLACK) * (along[b] - along[a])
+        if not math.isfinite(direct):
+            return False
+        return bool(infinite[b] > infinite[a]) or direct <= (1.0 + SLACK) * (along[b] - along[a])
 
     kept = [0]
     last = len(route) - 1

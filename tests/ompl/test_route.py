@@ -114,7 +114,41 @@ def test_a_start_facing_the_end_of_a_dead_end_backs_out_of_it(make_planner, robo
     hits = colliding_poses(robot.footprint, turn_then_drive(path.poses, 10), pocket_world.obstacles, 0.05)
     assert len(hits) == 0
     with pytest.raises(PlanningFailed, match="no path found"):
-        plan(make_planner(allow_reversing=False, time_limit=0.3), pocket_world, 0)
+        # at the safety margin alone: closer to the pocket's walls the footprint could turn in it
+        plan(make_planner(allow_reversing=False, time_limit=0.3, min_safety_margin=DEFAULTS["safety_margin"]),
+             pocket_world, 0)
+
+
+def test_a_door_too_narrow_for_the_safety_margin_is_crossed_at_the_smaller_margin():
+    """A 0.9 m door leaves the 0.59 m wide footprint 0.155 m a side: no route at the 0.25 m safety margin,
+    one at the 0.05 m ``min_safety_margin``, through the door's middle."""
+    world = door_world(5.0, width=0.9)
+    start, goal = world.tasks[0].start, world.tasks[0].goal
+    planner = OmplPlanner(Settings.from_params(DEFAULTS), FOOTPRINT)
+    path = planner.plan(start, goal, known_map(world), 0)
+    assert planner.diagnostics()["status"].endswith("(no path at margin 0.25 m)")
+    assert planner.diagnostics()["safety_margin"] == DEFAULTS["min_safety_margin"] == 0.05
+    (x, angle), = crossings(path, WALL_Y)
+    assert abs(x - 5.0) <= RESOLUTION / 2.0 + 0.01 and angle <= 0.1
+    assert len(colliding_poses(FOOTPRINT, turn_then_drive(path.poses, 5), world.obstacles, 0.05)) == 0
+
+    strict = OmplPlanner(Settings.from_params({**DEFAULTS, "min_safety_margin": 0.25}), FOOTPRINT)
+    with pytest.raises(PlanningFailed, match="no way from start"):
+        strict.plan(start, goal, known_map(world), 0)
+    assert strict.diagnostics()["status"] == "no route"
+
+
+def test_straightening_goes_on_past_a_segment_of_infinite_cost():
+    """A route along the footprint's limit may graze a lethal spot between two of its cells. That segment
+    stays (no shortcut over the spot is finite), and the straight run beyond it is still shortcut."""
+    route = np.column_stack([np.arange(13) * 0.5, np.zeros(13)])  # x = 0, 0.5, ..., 6 m along y = 0
+    spot = np.array([1.25, 0.0])  # on the segment from x = 1 to 1.5 m
+
+    def rate(xy: np.ndarray, heading: np.ndarray) -> np.ndarray:
+        return np.where(np.hypot(*(xy - spot).T) < 0.01, np.inf, 1.0)
+
+    kept = straightened(PathCost(rate, 0.01), route)
+    np.testing.assert_array_equal(kept, route[[0, 2, 3, 12]])
 
 
 def test_the_straightened_route_of_a_disc_is_the_taut_string_round_the_corners(two_ways_world):
