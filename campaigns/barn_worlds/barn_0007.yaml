@@ -88,8 +88,7 @@ tasks:
   - {name: main, start: [3.525, 4.7, 1.5708], goal: [3.525, 20.3667, 1.5708], route_length: 16.9}
 variants:
   unmapped:
-    description: "Obstacles in the field that the map does not show: 3 obstacles on the route, a way round for the footprint kept (route 17.7 m)"
+    description: "Obstacles in the field that the map does not show: 2 obstacles on the route, a way round for the footprint kept (route 17.7 m)"
     add:
-      - {id: unmapped_0, size: [0.5414, 0.5693, 1.0], center: [4.9608, 11.5211], yaw: -0.1961}
-      - {id: unmapped_1, shape: cylinder, radius: 0.2093, height: 1.0, center: [5.1411, 12.0874]}
-      - {id: unmapped_2, shape: cylinder, radius: 0.1812, height: 1.0, center: [4.6873, 12.5722]}
+      - {id: unmapped_0, size: [0.3651, 0.4667, 1.0], center: [5.1506, 11.8382], yaw: 1.4551}
+      - {id: unmapped_1, shape: cylinder, radius: 0.1922, height: 1.0, center: [4.1643, 14.8491]}

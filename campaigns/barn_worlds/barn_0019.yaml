@@ -94,8 +94,6 @@ tasks:
   - {name: main, start: [3.525, 4.7, 1.5708], goal: [3.525, 20.3667, 1.5708], route_length: 18.0}
 variants:
   unmapped:
-    description: "Obstacles in the field that the map does not show: 3 obstacles on the route, a way round for the footprint kept (route 18.3 m)"
+    description: "Obstacles in the field that the map does not show: 1 obstacle on the route, a way round for the footprint kept (route 18.0 m)"
     add:
-      - {id: unmapped_0, shape: cylinder, radius: 0.2184, height: 1.0, center: [3.8757, 10.7033]}
-      - {id: unmapped_1, size: [0.6079, 0.5432, 1.0], center: [4.3504, 11.5146], yaw: -0.6313}
-      - {id: unmapped_2, shape: cylinder, radius: 0.2664, height: 1.0, center: [4.7274, 11.7831]}
+      - {id: unmapped_0, size: [0.6129, 0.3498, 1.0], center: [4.525, 12.1392], yaw: -0.474}

@@ -89,7 +89,6 @@ tasks:
   - {name: main, start: [3.525, 4.7, 1.5708], goal: [3.525, 20.3667, 1.5708], route_length: 16.3}
 variants:
   unmapped:
-    description: "Obstacles in the field that the map does not show: 2 obstacles on the route, a way round for the footprint kept (route 17.3 m)"
+    description: "Obstacles in the field that the map does not show: 1 obstacle on the route, a way round for the footprint kept (route 16.6 m)"
     add:
-      - {id: unmapped_0, size: [0.4024, 0.6667, 1.0], center: [3.55, 13.6118], yaw: -0.1448}
-      - {id: unmapped_1, size: [0.6376, 0.5952, 1.0], center: [3.5977, 14.5991], yaw: -1.0559}
+      - {id: unmapped_0, shape: cylinder, radius: 0.1, height: 1.0, center: [3.5988, 18.1353]}

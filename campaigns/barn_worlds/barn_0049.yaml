@@ -72,8 +72,8 @@ tasks:
   - {name: main, start: [3.525, 4.7, 1.5708], goal: [3.525, 20.3667, 1.5708], route_length: 16.5}
 variants:
   unmapped:
-    description: "Obstacles in the field that the map does not show: 3 obstacles on the route, a way round for the footprint kept (route 17.0 m)"
+    description: "Obstacles in the field that the map does not show: 3 obstacles on the route, a way round for the footprint kept (route 17.1 m)"
     add:
-      - {id: unmapped_0, size: [0.6009, 0.5045, 1.0], center: [4.0519, 12.9707], yaw: -0.3727}
-      - {id: unmapped_1, size: [0.6247, 0.3794, 1.0], center: [4.1018, 14.8321], yaw: 0.504}
-      - {id: unmapped_2, shape: cylinder, radius: 0.2741, height: 1.0, center: [3.8887, 15.325]}
+      - {id: unmapped_0, shape: cylinder, radius: 0.1878, height: 1.0, center: [3.7843, 7.9446]}
+      - {id: unmapped_1, size: [0.5587, 0.3947, 1.0], center: [4.3025, 9.408], yaw: 0.9878}
+      - {id: unmapped_2, shape: cylinder, radius: 0.2095, height: 1.0, center: [4.0294, 14.7382]}

@@ -10,7 +10,7 @@ import numpy as np
 
 from lpbench_core.geometry import Footprint, Pose2D
 
-from .cspace import MARGIN, RESOLUTION, CSpace, OccupancyGrid, footprint_reachable
+from .cspace import MARGIN, RESOLUTION, CSpace, OccupancyGrid, drivable
 from .difficulty import default_dispersion_radius, measures
 from .layout import Layout
 from .placement import heading_along, unmapped_obstacles, written_yaw
@@ -48,7 +48,7 @@ def world_from_layout(layout: Layout, rng: np.random.Generator, name: str, kind:
     start_yaw = heading_along(route, True) if layout.start_yaw is None else written_yaw(layout.start_yaw)
     goal_yaw = heading_along(route, False) if layout.goal_yaw is None else written_yaw(layout.goal_yaw)
     start, goal = Pose2D(*layout.start, start_yaw), Pose2D(*layout.goal, goal_yaw)
-    if not footprint_reachable(grid, footprint, start, goal, margin=margin):
+    if not drivable(grid, footprint, start, goal, margin):
         return None
     unmapped = unmapped_obstacles(rng, route, layout.obstacles, space, footprint, start, goal, layout.unmapped,
                                   margin=margin, region=layout.region)

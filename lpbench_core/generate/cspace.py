@@ -47,6 +47,9 @@ MARGIN = 0.05
 """Clearance (m) added to the footprint, and to its inscribed radius, when routes are searched."""
 HEADINGS = 48
 """Headings the footprint space samples (7.5 degrees apart)."""
+ROOM = 0.05
+"""Room (m) to manoeuvre that a generated task's footprint check adds to the margin: a passage the
+footprint only just fits at the sampled headings is one a sampling planner rarely finds its way through."""
 
 _STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))
 """Half of the eight neighbour offsets (row, column); the graph is undirected."""
@@ -305,3 +308,9 @@ def footprint_reachable(grid: OccupancyGrid, footprint: Footprint, start: Pose2D
         # the half turn of headings (wrapping round) is joined in the whole turn.
         return footprint_joined(free[:half], (first[0] % half, *first[1:]), (second[0] % half, *second[1:]))
     return footprint_joined(free, first, second)  # type: ignore[arg-type]
+
+
+def drivable(grid: OccupancyGrid, footprint: Footprint, start: Pose2D, goal: Pose2D, margin: float = MARGIN) -> bool:
+    """Whether a generated task's footprint check passes: :func:`footprint_reachable` with the footprint
+    grown by ``margin`` plus :data:`ROOM`."""
+    return footprint_reachable(grid, footprint, start, goal, margin=margin + ROOM)

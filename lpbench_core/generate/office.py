@@ -18,6 +18,7 @@ import numpy as np
 from lpbench_core.geometry import Footprint
 from lpbench_core.worlds import Obstacle
 
+from .cspace import ROOM
 from .layout import Layout, Rect
 from .placement import box, clear_spot, clearance, pose_clearance
 from .text import mm
@@ -62,7 +63,7 @@ def make_office(rng: np.random.Generator, footprint: Footprint, index: int, marg
     rooms = {side: _widths(rng, length, int(rng.integers(3, 6))) for side in ("south", "north")}
     if rooms["south"] is None or rooms["north"] is None:
         return None
-    door_min = narrowest_door(footprint, margin)
+    door_min = narrowest_door(footprint, margin + ROOM)
     x_west = WALL
     y_corridor = WALL + depth["south"] + WALL  # the corridor's south edge
     y_north_wall = y_corridor + corridor  # bottom edge of the corridor's north wall

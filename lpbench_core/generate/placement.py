@@ -12,7 +12,7 @@ from scipy import ndimage
 from lpbench_core.geometry import FloatArray, Footprint, Pose2D, wrap_angle
 from lpbench_core.worlds import Obstacle
 
-from .cspace import MARGIN, CSpace, Route, footprint_reachable
+from .cspace import MARGIN, CSpace, Route, drivable
 from .text import rounded
 
 POSE_CLEARANCE_EXTRA = 0.3
@@ -144,7 +144,7 @@ def unmapped_obstacles(rng: np.random.Generator, route: Route, obstacles: Sequen
             return False
         around = space.grid.with_obstacles(chosen)
         return (CSpace.of(around, footprint, margin).joined((start.x, start.y), (goal.x, goal.y))
-                and footprint_reachable(around, footprint, start, goal, margin=margin))
+                and drivable(around, footprint, start, goal, margin))
 
     def draw(n: int, k: int, small: bool, beside: float = 0.0) -> Obstacle:
         at = route.points[k] + rng.normal(0.0, 0.15, 2).clip(-0.3, 0.3)

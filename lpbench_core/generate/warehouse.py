@@ -17,6 +17,7 @@ import numpy as np
 from lpbench_core.geometry import Footprint
 from lpbench_core.worlds import Obstacle
 
+from .cspace import ROOM
 from .layout import Layout
 from .office import narrowest_door
 from .placement import box, clear_spot, clearance, pose_clearance
@@ -36,7 +37,7 @@ def make_warehouse(rng: np.random.Generator, footprint: Footprint, index: int, m
     rows = int(rng.integers(4, 7))
     bays = int(rng.integers(4, 7))
     depth = float(rng.choice([0.9, 1.1, 1.2]))
-    aisle_min = narrowest_door(footprint, margin)
+    aisle_min = narrowest_door(footprint, margin + ROOM)
     aisles = [mm(a) for a in rng.uniform(aisle_min, AISLE_MAX, rows + 1)]
     split = rng.random() < 0.5
     gap = mm(rng.uniform(1.4, 2.0)) if split else 0.0

@@ -25,6 +25,7 @@ from lpbench_core.generate import (
 from lpbench_core.generate.barn import BARN_SHAPE, FIELD_START, may_cross
 from lpbench_core.generate.cellular import cellular_field, filled_neighbours, rectangles, smooth
 from lpbench_core.generate.cspace import (
+    ROOM,
     CSpace,
     OccupancyGrid,
     footprint_free,
@@ -103,7 +104,7 @@ def test_every_task_has_a_route_for_the_footprint(generated, kind):
         grid = static_grid(world)
         route = CSpace.of(grid, FOOTPRINT).route((task.start.x, task.start.y), (task.goal.x, task.goal.y))
         assert route is not None and route.length == pytest.approx(task.route_length, abs=0.05)
-        assert footprint_reachable(grid, FOOTPRINT, task.start, task.goal), world.name
+        assert footprint_reachable(grid, FOOTPRINT, task.start, task.goal, margin=0.05 + ROOM), world.name
         for variant in world.variants:  # room at both ends for the footprint, as a scenario checks
             check_task_room(world, variant, None, FOOTPRINT, world.name)
 
@@ -116,7 +117,7 @@ def test_the_unmapped_variant_never_blocks_every_route(generated, kind):
         assert 1 <= len(added) <= 3 and not any(o.mapped for o in added)
         task = world.tasks[0]
         grid = static_grid(world, "unmapped", everything=True)
-        assert footprint_reachable(grid, FOOTPRINT, task.start, task.goal), world.name
+        assert footprint_reachable(grid, FOOTPRINT, task.start, task.goal, margin=0.05 + ROOM), world.name
         # they stand on (or right beside) the static route
         route = CSpace.of(static_grid(world), FOOTPRINT).route((task.start.x, task.start.y), (task.goal.x, task.goal.y))
         for o in added:
@@ -124,11 +125,11 @@ def test_the_unmapped_variant_never_blocks_every_route(generated, kind):
 
 
 def test_office_doors_and_warehouse_aisles_reach_down_to_the_footprints_limit(generated):
-    limit = narrowest_door(FOOTPRINT, 0.05)
-    assert limit == pytest.approx(0.69)  # 0.586 m wide plus 2 x 0.05 m, to the centimetre
+    limit = narrowest_door(FOOTPRINT, 0.05 + ROOM)
+    assert limit == pytest.approx(0.79)  # 0.586 m wide plus 2 x (0.05 m margin + 0.05 m room), to the centimetre
     offices = generated["office"]
     doors = [b.size[0] for w in offices for b in gaps(w)]
-    assert min(doors) < 0.8 and all(limit - 1e-9 <= d <= 1.2 + 1e-9 for d in doors)
+    assert min(doors) < 0.9 and all(limit - 1e-9 <= d <= 1.2 + 1e-9 for d in doors)
     for w in generated["warehouse"]:
         racks = sorted({(o.y - o.size[1] / 2, o.y + o.size[1] / 2) for o in w.obstacles if o.id.startswith("rack_")})
         aisles = [b[0] - a[1] for a, b in zip(racks, racks[1:])]
