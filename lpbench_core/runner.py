@@ -19,6 +19,7 @@ import numpy as np
 from .components import Component, MetricComponent
 from .errors import PlanningFailed, UserError
 from .faults import ComponentFault, Guarded, call, optional_method
+from .generate import carried_difficulty
 from .geometry import FloatArray, Path, Pose2D, Twist, distances_to_polyline, wrap_angle
 from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
@@ -368,6 +369,8 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
         "components": components,
         "params": {kind: params for kind, (_, params) in resolved.items()} | {"settings": asdict(scenario.settings)},
     }
+    if difficulty := carried_difficulty(world):  # a generated world's measures, kept with the trial
+        meta["difficulty"] = difficulty
     labels = {kind: f"{kind_label(kind)} {config.plugin!r}" for kind, config in configs.items()}
 
     def build(kind: str, *args: Any) -> Any:

@@ -56,6 +56,11 @@ def test_campaign_workers_load_the_folder(generated: Path, tmp_path: Path):
     with results.open(tmp_path / "out") as stored:
         assert sorted(stored.trials["world"]) == ["barn_0000", "barn_0002"]
         assert set(stored.trials["outcome"]) <= {"succeeded", "collision", "planner_failed", "stuck", "timeout"}
+        kept = {row.world: json.loads(row.meta)["difficulty"] for row in stored.trials.itertuples()}
+    # each trial keeps the measures its world carried, so regenerating the folder cannot change its report
+    from lpbench_core.generate import read_index
+
+    assert kept == {r["name"]: r["difficulty"] for r in read_index(generated) if r["name"] in kept}
 
 
 @pytest.mark.parametrize(("args", "expected"), [
