@@ -28,6 +28,7 @@ from .components import KINDS, MetricValue
 from .errors import DuplicateComponentError, UserError
 from .executor import (DEFAULT_TRIAL_LIMIT_S, ClusterFault, DaskExecutor, Executor, LocalExecutor, pending_trials,
                        run_campaign)
+from .grading import by_bin, graded
 from .names import unknown_name_message
 from .outcome import Outcome
 from .params import parse_assignments, read_param_file
@@ -39,7 +40,7 @@ from .scenario import ComponentConfig, RunSettings, Scenario
 from .store_owner import SINGLE_TRIALS, Claim
 from .printed_compare import print_comparison
 from .printed_summary import chosen_metrics, make_console, metric_options, print_report_line, print_summary
-from .summary import HEADLINE, SIGNIFICANCE, format_number, summarise
+from .summary import HEADLINE, SIGNIFICANCE, format_number, summarise_wide
 from .worker import registry_for
 from .worlds import check_task_room
 
@@ -433,13 +434,16 @@ def _print_summary(folder: Path, registry: Registry, metrics: tuple[str, ...], e
                    as_json: bool = False) -> None:
     values = registry.metric_values()
     with results.open(folder) as stored:
-        summary = summarise(stored, chosen_metrics(metrics, every_metric, stored.metrics["name"], values))
+        wide = stored.metrics_wide()
+        chosen = chosen_metrics(metrics, every_metric, stored.metrics["name"], values)
+    grading = None if as_json or wide.empty else graded(wide)  # JSON keeps every scenario on its own
+    summary = summarise_wide(wide if grading is None else by_bin(wide, grading), chosen)
     if as_json:
         _echo_json(summary.to_json_dict())
     elif summary.empty:
         click.echo("no trials stored")
     else:
-        print_summary(make_console(), summary, values)
+        print_summary(make_console(), summary, values, grading.where() if grading is not None else None)
 
 
 @cli.command()

@@ -172,10 +172,22 @@ def paired_differences(summary: Summary, values: Mapping[str, MetricValue]) -> R
     return table
 
 
-def print_summary(console: Console, summary: Summary, values: Mapping[str, MetricValue]) -> None:
+def row_legend(rows: Mapping[str, str]) -> Table:
+    """What each row of Table I holds, where rows are not scenarios (a campaign by difficulty bin)."""
+    table = _table("rows: generated worlds in equal-count bins of combined difficulty")
+    _label_column(table, "row")
+    _label_column(table, "worlds")
+    for row, where in rows.items():
+        table.add_row(Text(row), Text(where))
+    return table
+
+
+def print_summary(console: Console, summary: Summary, values: Mapping[str, MetricValue],
+                  rows: Mapping[str, str] | None = None) -> None:
     """Print Table I, the outcome counts and the paired tests of ``summary`` (``values`` describe the
-    metric values: unit and better direction)."""
-    for part in (table_one(summary, values), outcome_counts(summary), paired_differences(summary, values)):
+    metric values: unit and better direction); first, when ``rows`` says what some rows hold, that."""
+    legend = row_legend(rows) if rows else None
+    for part in (legend, table_one(summary, values), outcome_counts(summary), paired_differences(summary, values)):
         if part is not None:
             console.print()
             console.print(part)

@@ -79,12 +79,17 @@ class Summary:
 
 
 def summarise(results: Results, metrics: tuple[str, ...] = HEADLINE) -> Summary:
-    wide = results.metrics_wide()
+    return summarise_wide(results.metrics_wide(), metrics)
+
+
+def summarise_wide(wide: pd.DataFrame, metrics: tuple[str, ...] = HEADLINE) -> Summary:
+    """The summary of a :meth:`~lpbench_core.results.Results.metrics_wide` frame: rows are the scenarios its
+    ``cell`` column names, and planners are paired by its ``trial_index`` within a scenario."""
     if wide.empty:
         empty = pd.DataFrame()
         return Summary(empty, empty, empty, [], [], [])
     present = [m for m in metrics if m in wide.columns]
-    wide["scenario"] = wide["cell"].str.split("|").str[0]
+    wide = wide.assign(scenario=wide["cell"].str.split("|").str[0])
     counts = (wide.groupby(["scenario", "planner", "outcome"], sort=False).size().unstack(fill_value=0)
               .reindex(columns=[o.value for o in Outcome], fill_value=0).reset_index())
     counts.insert(2, "trials", counts[[o.value for o in Outcome]].sum(axis=1))

@@ -14,23 +14,24 @@ import pandas as pd
 import plotly.graph_objects as go
 
 from lpbench_core import results as results_store
+from lpbench_core.grading import Graded, by_bin, graded
 from lpbench_core.outcome import Outcome
 from lpbench_core.registry import Registry
 from lpbench_core.results import REPORT_NAME, Results
 from lpbench_core.scenario import RunSettings
-from lpbench_core.summary import HEADLINE, SIGNIFICANCE, Summary, summarise
+from lpbench_core.summary import HEADLINE, SIGNIFICANCE, Summary, summarise, summarise_wide
 from lpbench_core.trace import Trace
 from lpbench_core.whole_files import write_text_whole
 
-from . import figures, maps, people, render
+from . import difficulty, figures, maps, people, render
 from .provenance import provenance
 from .series import MAX_PATH_POINTS, BoxStats, box_stats, ee_acceleration, thinned, turning_angle_points
 from .style import planner_colours
 from .tables import MetricColumn, PairRow, SummaryTable, metric_columns, pair_rows, summary_table, trial_table
 from .trial_page import write_trial_pages
 
-SECTIONS = ("outcomes", "ee_error", "trajectories", "turning", "distributions", "compute", "ee_acceleration",
-            "people")
+SECTIONS = ("difficulty", "outcomes", "ee_error", "trajectories", "turning", "distributions", "compute",
+            "ee_acceleration", "people")
 """The page's figure sections, each a list of figures (empty when there is nothing to draw)."""
 
 EXTRA_DISTRIBUTIONS = ("ee_acc_rms", "ee_jerk_rms", "path_deviation_mean", "clearance_min", "compute_time_p95_ms")
@@ -44,7 +45,7 @@ class CampaignTraces:
     paths: dict[str, dict[str, list[maps.DrawnTrial]]]
     """scenario -> planner -> every trial's thinned path"""
     compute: dict[tuple[str, str], BoxStats]
-    """(scenario, planner) -> compute time per cycle (ms) over all its trials"""
+    """(row, planner) -> compute time per cycle (ms) over all trials of a row of Table I"""
     shown: dict[str, dict[str, Trace]]
     """scenario -> planner -> the trace of its representative trial"""
     shown_keys: dict[str, dict[str, str]]
@@ -59,7 +60,8 @@ def _representatives(wide: pd.DataFrame) -> set[int]:
 
 
 def read_traces(stored: Results, wide: pd.DataFrame, registry: Registry) -> CampaignTraces:
-    """Load each trial's trace once and keep what the figures draw (``wide`` has a ``scenario`` label column)."""
+    """Load each trial's trace once and keep what the figures draw (``wide`` has a ``scenario`` label column
+    and a ``row`` column, the row of Table I the trial is counted in)."""
     shown_ids = _representatives(wide)
     paths: dict[str, dict[str, list[maps.DrawnTrial]]] = defaultdict(lambda: defaultdict(list))
     compute_ms: dict[tuple[str, str], list[np.ndarray]] = defaultdict(list)
@@ -72,7 +74,7 @@ def read_traces(stored: Results, wide: pd.DataFrame, registry: Registry) -> Camp
         scenario, planner = row["scenario"], row["planner"]
         paths[scenario][planner].append(maps.DrawnTrial(row["key"], thinned(trace.xy, MAX_PATH_POINTS),
                                                          trace.succeeded))
-        compute_ms[(scenario, planner)].append(1e3 * trace.cycles.get("compute_s", np.empty(0)))
+        compute_ms[(row["row"], planner)].append(1e3 * trace.cycles.get("compute_s", np.empty(0)))
         if trial_id in shown_ids:
             shown[scenario][planner] = trace
             shown_keys[scenario][planner] = row["key"]
@@ -91,23 +93,47 @@ def _control_period_ms(trials: pd.DataFrame) -> float | None:
     return 1e3 * periods.pop() if len(periods) == 1 else None
 
 
-def _figures(stored: Results, wide: pd.DataFrame, summary: Summary, columns: list[MetricColumn],
+@dataclass(frozen=True)
+class Rows:
+    """What Table I's rows are: the trials with the ``scenario`` of the row each is counted in (a world's
+    difficulty bin in a campaign by difficulty, else its scenario), and the scenarios drawn on maps."""
+
+    wide: pd.DataFrame
+    drawn: list[str]
+    grading: Graded | None = None
+
+
+def _rows(wide: pd.DataFrame, pages: Mapping[str, str], planners: list[str]
+          ) -> tuple[Rows, list[difficulty.Disagreement]]:
+    """Table I's rows for ``wide`` and, in a campaign by difficulty, the worlds where the planners disagree."""
+    grading = graded(wide) if len(wide) else None
+    if grading is None:
+        return Rows(wide, list(dict.fromkeys(wide["scenario"]))), []
+    shown = difficulty.disagreements(wide, grading, planners, pages)
+    others = list(dict.fromkeys(wide.loc[~wide["world"].isin(grading.bins.index), "scenario"]))
+    return Rows(by_bin(wide, grading), others + difficulty.drawn_scenarios(wide, grading, shown), grading), shown
+
+
+def _figures(stored: Results, wide: pd.DataFrame, rows: Rows, summary: Summary, columns: list[MetricColumn],
              registry: Registry, social: list[MetricColumn],
              crowded: list[str]) -> dict[str, list[render.Figure]]:
     """The page's figures by section; each section a list of :class:`~lpbench_reports.render.Figure`.
     ``social`` are the metric columns whose distributions the "Among people" section shows for the
     scenarios with people, ``crowded``."""
     colours = planner_colours(summary.planners)
-    traces = read_traces(stored, wide, registry)
+    traces = read_traces(stored, wide.assign(row=rows.wide["scenario"]), registry)
     out: dict[str, list[render.Figure]] = {section: [] for section in SECTIONS}
 
     def add(section: str, fig: go.Figure | None) -> None:
         if fig is not None:
             out[section].append(render.figure(f"fig-{section}-{len(out[section])}", fig))
 
+    if rows.grading is not None:
+        for scored in (False, True):
+            add("difficulty", difficulty.by_measure(wide, rows.grading, summary.planners, colours, scored))
     add("outcomes", figures.outcome_bars(summary))
     add("ee_error", figures.ee_error_bars(summary, colours))
-    for scenario in summary.scenarios:
+    for scenario in rows.drawn:
         scene = traces.scenes[scenario]
         planners = [p for p in summary.planners if p in traces.paths[scenario]]
         shown = {p: traces.shown[scenario][p] for p in planners if p in traces.shown[scenario]}
@@ -124,7 +150,8 @@ def _figures(stored: Results, wide: pd.DataFrame, summary: Summary, columns: lis
     add("compute", figures.compute_time_boxes(traces.compute, summary.scenarios, summary.planners, colours,
                                               _control_period_ms(stored.trials)))
     for column in columns:
-        add("distributions", figures.metric_distribution(wide, column, summary.scenarios, summary.planners, colours))
+        add("distributions", figures.metric_distribution(rows.wide, column, summary.scenarios, summary.planners,
+                                                         colours))
     for scenario in crowded:
         shown = {p: traces.shown[scenario][p] for p in summary.planners if p in traces.shown[scenario]}
         nearest = {p: (traces.shown_keys[scenario][p], *series) for p, trace in shown.items()
@@ -190,25 +217,28 @@ def _context(stored: Results, registry: Registry, folder: Path, pages: dict[str,
     wide["scenario"] = wide["cell"].str.split("|").str[0]
     stored_metrics = list(stored.metrics["name"].unique())
     table_metrics = [m for m in HEADLINE if m in stored_metrics] or sorted(stored_metrics)
-    summary = summarise(stored, tuple(table_metrics))
+    rows, disagreeing = _rows(wide, pages, list(dict.fromkeys(wide["planner"])))
+    summary = summarise_wide(rows.wide, tuple(table_metrics))
     values = registry.metric_values()
     columns = metric_columns(summary.metrics, values)
     extra = metric_columns([m for m in EXTRA_DISTRIBUTIONS if m in stored_metrics and m not in table_metrics], values)
     crowded = people.people_scenarios(wide)
     social = [m for m in people.SOCIAL_METRICS if m in stored_metrics and m not in table_metrics] if crowded else []
-    where = _where(wide)
+    where = _where(wide) | (rows.grading.where() if rows.grading is not None else {})
     shown_social = metric_columns([m for m in people.PEOPLE_DISTRIBUTIONS if m in social], values)
     return {
         "title": (info.get("campaign") or {}).get("name") or folder.name,
         "folder": str(folder.resolve()),
         "trial_count": len(wide),
         "summary": summary_table(summary, columns, where),
+        "grading": rows.grading,
+        "disagreements": disagreeing,
         "pairs": pair_rows(summary),
         "significance": SIGNIFICANCE,
         "among_people": _among_people(stored, crowded, social, values, where),
         "crowded": crowded,
         "trials": trial_table(wide, table_metrics + social, pages),
         "provenance": provenance(stored.trials, info),
-        "figures": (_figures(stored, wide, summary, columns + extra, registry, shown_social, crowded) if len(wide)
-                    else {section: [] for section in SECTIONS}),
+        "figures": (_figures(stored, wide, rows, summary, columns + extra, registry, shown_social, crowded)
+                    if len(wide) else {section: [] for section in SECTIONS}),
     }

@@ -62,6 +62,9 @@ NAMES = ("distance_to_closest_obstacle", "average_visibility", "dispersion", "ch
 """The measures in BARN's order (its ``metrics_files``), then the route length."""
 UNITS = {"distance_to_closest_obstacle": "m", "average_visibility": "m", "dispersion": "1",
          "characteristic_dimension": "m", "tortuosity": "1", "route_length": "m"}
+HARDER_WHEN = {"distance_to_closest_obstacle": "smaller", "average_visibility": "smaller", "dispersion": "larger",
+               "characteristic_dimension": "smaller", "tortuosity": "larger", "route_length": "larger"}
+"""Which way each measure makes a world harder."""
 
 
 @dataclass(frozen=True)
@@ -217,3 +220,11 @@ def z_scores(rows: Sequence[Mapping[str, float]], names: Iterable[str] = NAMES[:
         for k, v in enumerate(values):
             out[k][name] = float((v - values.mean()) / spread) if spread > 0.0 else 0.0
     return out
+
+
+def combined_difficulty(rows: Sequence[Mapping[str, float]]) -> list[float]:
+    """One difficulty per row: the mean of BARN's five measures as :func:`z_scores` over ``rows``, each
+    signed so that larger is harder (:data:`HARDER_WHEN`). Dimensionless; 0 is the set's average world."""
+    names = NAMES[:5]
+    signs = {name: 1.0 if HARDER_WHEN[name] == "larger" else -1.0 for name in names}
+    return [float(np.mean([signs[name] * z[name] for name in names])) for z in z_scores(rows, names)]

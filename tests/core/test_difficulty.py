@@ -20,6 +20,7 @@ from lpbench_core.generate.difficulty import (
     average_visibility,
     barn_cell,
     characteristic_dimension,
+    combined_difficulty,
     default_dispersion_radius,
     dispersion,
     distance_to_closest_obstacle,
@@ -208,6 +209,17 @@ def test_barn_scale_for_the_mir100():
 def test_z_scores_as_barn_normalises():
     rows = [{"a": 1.0, "b": 5.0}, {"a": 3.0, "b": 5.0}]
     assert z_scores(rows, ["a", "b"]) == [{"a": -1.0, "b": 0.0}, {"a": 1.0, "b": 0.0}]
+
+
+def test_combined_difficulty_signs_each_measure_so_that_larger_is_harder():
+    easy = {"distance_to_closest_obstacle": 0.5, "average_visibility": 4.0, "dispersion": 2.0,
+            "characteristic_dimension": 2.0, "tortuosity": 1.0, "route_length": 10.0}
+    hard = {"distance_to_closest_obstacle": 0.1, "average_visibility": 1.0, "dispersion": 6.0,
+            "characteristic_dimension": 0.8, "tortuosity": 1.4, "route_length": 10.0}
+    assert combined_difficulty([easy, hard]) == [-1.0, 1.0]
+    # only the distance differs: one of five measures at z = +-1, the route length is not BARN's
+    narrow = easy | {"distance_to_closest_obstacle": 0.1, "route_length": 30.0}
+    assert combined_difficulty([easy, narrow]) == pytest.approx([-0.2, 0.2])
 
 
 def test_route_is_none_without_a_way():

@@ -3,7 +3,8 @@
 A probe script is put at the top of a copy of the page. It records script errors, rejected promises,
 ``console.error`` calls and ``alert`` calls. After the page has loaded it reads what the tests check (the
 summary table's and the people table's headers and cells, the sections, whether each figure drew its SVG,
-its traces as plotly holds them and the points it drew), sorts the trial table by sim time and filters
+its traces as plotly holds them, with the values of short ones, and the points it drew; the rows of the
+table of worlds where planners disagree), sorts the trial table by sim time and filters
 it for "collision", and writes all of it as JSON into a ``<pre id="lpbench-probe">`` element;
 ``--dump-dom`` then returns the DOM with it. A trial page gets a probe of its own (:data:`TRIAL_PROBE`), which
 drives the page's ``window.lpbenchTrial`` and reads back what it drew.
@@ -51,7 +52,8 @@ PROBE = "<script>\n(function () {\n" + WATCH + """  window.addEventListener("loa
       figures[holder.dataset.figure] = {
         svg: !!(div && div.querySelector(".main-svg")), text: div ? div.textContent : "",
         traces: (div && div._fullData || []).map(function (t) {
-          return { name: t.name, visible: t.visible, mode: t.mode || "", points: t.x ? t.x.length : 0 };
+          return { name: t.name, visible: t.visible, mode: t.mode || "", points: t.x ? t.x.length : 0,
+                   y: t.y && t.y.length <= 20 ? Array.from(t.y) : null };
         }),
         drawnPoints: div ? div.querySelectorAll(".scatterlayer .trace .point").length : 0,
         legend: div ? Array.from(div.querySelectorAll(".legendtext")).map(function (e) { return e.textContent; }) : [],
@@ -92,6 +94,12 @@ PROBE = "<script>\n(function () {\n" + WATCH + """  window.addEventListener("loa
       sections: Array.from(document.querySelectorAll("main > section")).map(function (e) { return e.id; }),
       nav: texts("nav a"),
       people: people,
+      disagreements: Array.from(document.querySelectorAll("#disagreement-table tbody tr")).map(function (r) {
+        return Array.from(r.cells).map(function (c) { return c.textContent.trim(); });
+      }),
+      disagreementLinks: Array.from(document.querySelectorAll("#disagreement-table a")).map(function (a) {
+        return a.getAttribute("href");
+      }),
       trialColumns: texts("#trials thead th"),
       shortest: shortest,
       filtered: filtered.length,

@@ -75,3 +75,21 @@ def crowd_campaign(folder: Path) -> Path:
     subprocess.run([sys.executable, "-m", "lpbench_core", "run", str(spec), "--out", str(folder), "--workers", "2"],
                    check=True, capture_output=True, text=True, timeout=900)
     return spec
+
+
+CAMPAIGNS = Path(__file__).resolve().parents[2] / "campaigns"
+BARN_WORLDS = ("barn_0000", "barn_0001", "barn_0002", "barn_0003", "barn_0004", "barn_0005")
+"""Six of the shipped BARN worlds (campaigns/barn_worlds), enough for a report by difficulty in three bins."""
+
+
+def barn_campaign(folder: Path) -> Path:
+    """Run ``campaigns/barn.yaml`` on :data:`BARN_WORLDS`, one trial each, with ``lpbench run`` into
+    ``folder`` (which writes the report there too); returns the campaign file it wrote beside the folder."""
+    spec = yaml.safe_load((CAMPAIGNS / "barn.yaml").read_text(encoding="utf-8"))
+    spec |= {"trials": 1, "worlds": [str(CAMPAIGNS / "barn_worlds")],
+             "scenarios": [{"world": world, "variant": "static"} for world in BARN_WORLDS]}
+    path = folder.parent / f"{folder.name}.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False), encoding="utf-8")
+    subprocess.run([sys.executable, "-m", "lpbench_core", "run", str(path), "--out", str(folder), "--workers", "2"],
+                   check=True, capture_output=True, text=True, timeout=1800)
+    return path

@@ -10,7 +10,7 @@ import pytest
 from lpbench_core.registry import Registry
 
 from . import browser
-from .campaigns import crowd_campaign, fake_campaign
+from .campaigns import barn_campaign, crowd_campaign, fake_campaign
 
 Campaign = tuple[Path, Registry]
 
@@ -40,6 +40,15 @@ def crowd(tmp_path_factory: pytest.TempPathFactory) -> Campaign:
     folder = tmp_path_factory.mktemp("crowd") / "out"
     crowd_campaign(folder)
     return folder, Registry.load()
+
+
+@pytest.fixture(scope="session")
+def barn(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The folder of a real campaign over six generated BARN worlds (:func:`~tests.report.campaigns.barn_campaign`),
+    run by ``lpbench run``, with its report."""
+    folder = tmp_path_factory.mktemp("barn") / "out"
+    barn_campaign(folder)
+    return folder
 
 
 @pytest.fixture(scope="session")
