@@ -2,8 +2,9 @@
 
 Prints ``name: value unit`` lines:
 
-- per worker count (1 and 2) on the campaign: wall time, trials per minute, failed trials, and the CPU
-  time (user + system) of the trial processes per trial; then the speed-up from 1 to 2 workers;
+- per worker count (1 and 2, or those of ``--workers``) on the campaign: wall time (with ``--runs`` over
+  2, the median, min and max), trials per minute, failed trials, and the CPU time (user + system) of the
+  trial processes per trial; then the speed-up from 1 to 2 workers when both ran;
 - per local planner: ``overhead_outside_loop``, a trial's wall time from handing its job to the
   executor to having its result, less its closed loop. The trial is the planner's first of the
   campaign cut to a single control cycle (``timeout`` of half a control period), less its global
@@ -12,8 +13,11 @@ Prints ``name: value unit`` lines:
   metrics and the job's round trip. ``cold`` is the first trial of a new executor; ``warm`` the
   median, min and max over the trials of one worker that ran the same trial before.
 
-Usage: ``python benchmarks/campaign_speed.py [CAMPAIGN.yaml] [--repeat N]`` (default: campaigns/quick.yaml,
-10 warm trials per planner). The machine is noisy: repeat, and read the spread and the CPU times.
+Usage: ``python benchmarks/campaign_speed.py [CAMPAIGN.yaml] [--repeat N] [--workers W]... [--runs R]
+[--no-overhead] [--out DIR]`` (default: campaigns/quick.yaml, 10 warm trials per planner, 1 and 2 workers, one run
+each, and the overhead). The worlds a campaign names (``worlds:``) are offered as ``lpbench run`` offers
+them: ``python benchmarks/campaign_speed.py campaigns/barn.yaml --workers 2 --runs 2 --no-overhead`` times
+BARN's campaign; ``--out`` keeps the last run's results for ``lpbench show`` and ``lpbench report``. The machine is noisy: repeat, and read the spread and the CPU times.
 """
 
 from __future__ import annotations
@@ -26,12 +30,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from lpbench_core.campaign import Campaign, PlannedTrial, load_campaign
+from lpbench_core.campaign import Campaign, PlannedTrial, campaign_world_folders, load_campaign
 from lpbench_core.executor import LocalExecutor, run_campaign
 from lpbench_core.registry import Registry
 from lpbench_core.results import ResultsStore
 from lpbench_core.runner import TrialResult
-from lpbench_core.worker import TrialJob
+from lpbench_core.worker import TrialJob, registry_for
 
 LIMIT_S = 900.0
 """Wall-clock limit (s) per trial."""
@@ -43,9 +47,11 @@ def children_cpu_s() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def timed_run(campaign: Campaign, registry: Registry, workers: int) -> tuple[float, float, int, int]:
-    """Wall time (s), trial processes' CPU time (s), trials run and failed of ``campaign`` on ``workers``."""
-    with tempfile.TemporaryDirectory() as out, ResultsStore(out) as store:
+def timed_run(campaign: Campaign, registry: Registry, workers: int, out: Path | None = None
+              ) -> tuple[float, float, int, int]:
+    """Wall time (s), trial processes' CPU time (s), trials run and failed of ``campaign`` on ``workers``,
+    stored into a temporary folder, or into the new folder ``out``."""
+    with tempfile.TemporaryDirectory() as scratch, ResultsStore(out or scratch) as store:
         cpu = children_cpu_s()
         executor = LocalExecutor(workers)
         started = time.perf_counter()
@@ -77,19 +83,37 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("campaign", nargs="?", type=Path, default=None)
     parser.add_argument("--repeat", type=int, default=10, help="warm trials per planner [10]")
+    parser.add_argument("--workers", type=int, action="append", help="worker count to time (repeatable) [1, 2]")
+    parser.add_argument("--runs", type=int, default=1, help="campaign runs per worker count [1]")
+    parser.add_argument("--no-overhead", action="store_true", help="time the campaign only")
+    parser.add_argument("--out", type=Path, help="keep the last run's results in this new folder")
     args = parser.parse_args()
-    registry = Registry.load()
+    if args.out is not None and args.out.exists():
+        parser.error(f"--out {args.out}: already exists")
+    registry = registry_for((), campaign_world_folders(args.campaign))
     campaign = load_campaign(args.campaign, registry)
 
     walls = {}
-    for workers in (1, 2):
-        wall, cpu, ran, failed = timed_run(campaign, registry, workers)
+    counts = args.workers or [1, 2]
+    for workers in counts:
+        last = workers == counts[-1]
+        runs = [timed_run(campaign, registry, workers, args.out if last and k == args.runs - 1 else None)
+                for k in range(args.runs)]
+        wall = statistics.median(r[0] for r in runs)
         walls[workers] = wall
-        print(f"campaign.workers_{workers}.wall_time: {wall:.1f} s")
-        print(f"campaign.workers_{workers}.trials_per_minute: {60.0 * ran / wall:.2f} trials/min")
-        print(f"campaign.workers_{workers}.cpu_time_per_trial: {cpu / ran:.2f} s")
-        print(f"campaign.workers_{workers}.failed: {failed} trials")
-    print(f"campaign.speedup_1_to_2: {walls[1] / walls[2]:.2f} x")
+        name = f"campaign.workers_{workers}"
+        print(f"{name}.wall_time{'_median' if args.runs > 1 else ''}: {wall:.1f} s")
+        if args.runs > 1:
+            print(f"{name}.wall_time_min: {min(r[0] for r in runs):.1f} s")
+            print(f"{name}.wall_time_max: {max(r[0] for r in runs):.1f} s")
+        ran = sum(r[2] for r in runs)
+        print(f"{name}.trials_per_minute: {60.0 * ran / sum(r[0] for r in runs):.2f} trials/min")
+        print(f"{name}.cpu_time_per_trial: {sum(r[1] for r in runs) / ran:.2f} s")
+        print(f"{name}.failed: {max(r[3] for r in runs)} trials")
+    if {1, 2} <= walls.keys():
+        print(f"campaign.speedup_1_to_2: {walls[1] / walls[2]:.2f} x")
+    if args.no_overhead:
+        return
 
     firsts = {t.scenario.local_planner.name: t for t in reversed(campaign.trials)}
     for planner, planned in sorted(firsts.items()):
