@@ -7,13 +7,15 @@ Accelerations are m/s² and rad/s²; deceleration limits are negative, as in nav
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
 
 from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Twist
+
+from .memo import LastValue
 
 EPSILON = 1e-5  # slack (m/s, rad/s) on the window's upper end, as nav2's iterator allows
 SPEED_SLACK = float(np.finfo(np.float32).eps)  # slack (m²/s², rad/s) of nav2's isValidSpeed comparisons
@@ -71,10 +73,15 @@ def project_velocity(
     v0: FloatArray | float, accel: float, decel: float, dt: FloatArray | float, target: FloatArray | float
 ):
     """Velocity after ``dt`` seconds of accelerating from ``v0`` towards ``target`` at the limits, never past
-    it (nav2's projectVelocity): ``accel`` below the target, ``decel`` (<= 0) above it. Broadcasts."""
+    it (nav2's projectVelocity): ``accel`` below the target, ``decel`` (<= 0) above it. Broadcasts; an array
+    of the broadcast shape (0-d for scalars)."""
     gap = np.subtract(target, v0)
     rate = np.where(gap > 0.0, accel, -decel)
-    return target - np.sign(gap) * np.maximum(np.abs(gap) - rate * dt, 0.0)
+    left = np.asarray(rate * dt)  # then worked on in place: one array of the broadcast shape
+    np.subtract(np.abs(gap), left, out=left)
+    np.maximum(left, 0.0, out=left)
+    np.multiply(np.sign(gap), left, out=left)
+    return np.subtract(target, left, out=left)
 
 
 def axis_samples(
@@ -100,12 +107,14 @@ def axis_samples(
 @dataclass(frozen=True)
 class VelocitySampler:
     """The dynamic window: every admissible (vx, vy, wz) combination reachable from the current twist
-    within ``dt`` under the acceleration limits, in nav2's iteration order (vx outer, wz inner)."""
+    within ``dt`` under the acceleration limits, in nav2's iteration order (vx outer, wz inner). The last
+    window's combinations are kept: a window spanning the whole velocity range repeats every cycle."""
 
     kinematics: KinematicParameters
     vx_samples: int
     vy_samples: int
     vtheta_samples: int
+    _grids: LastValue[FloatArray] = field(default_factory=LastValue, init=False, repr=False, compare=False)
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any], kinematics: KinematicParameters) -> VelocitySampler:
@@ -122,5 +131,11 @@ class VelocitySampler:
         wz = axis_samples(
             current.wz, -k.max_vel_theta, k.max_vel_theta, k.acc_lim_theta, k.decel_lim_theta, dt, self.vtheta_samples
         )
+        return self._grids.get((vx.tobytes(), vy.tobytes(), wz.tobytes()), lambda: self._grid(vx, vy, wz))
+
+    def _grid(self, vx: FloatArray, vy: FloatArray, wz: FloatArray) -> FloatArray:
+        """The admissible (S, 3) combinations of the axes' values, read-only (the memo shares them)."""
         grid = np.stack(np.meshgrid(vx, vy, wz, indexing="ij"), axis=-1).reshape(-1, 3)
-        return grid[k.valid_speeds(grid)]
+        grid = grid[self.kinematics.valid_speeds(grid)]
+        grid.flags.writeable = False
+        return grid

@@ -7,7 +7,7 @@ in ``base_link`` (m/s, rad/s).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Mapping
 
@@ -19,6 +19,7 @@ from lpbench_core.geometry import FloatArray, Pose2D, Twist
 from lpbench_core.names import unknown_name_message
 
 from .kinematics import KinematicParameters, project_velocity
+from .memo import LastValue
 
 STANDARD = "dwb_plugins::StandardTrajectoryGenerator"
 LIMITED_ACCEL = "dwb_plugins::LimitedAccelGenerator"
@@ -31,8 +32,13 @@ def _cos_sin(angle: FloatArray) -> tuple[FloatArray, FloatArray]:
     2-3x faster than np.cos and np.sin (numpy 2.4, x86-64), whose float64 versions are not vectorised."""
     t = np.tan(0.5 * angle)
     t2 = t * t
-    q = 1.0 / (1.0 + t2)
-    return (1.0 - t2) * q, (t + t) * q
+    q = np.add(1.0, t2)
+    np.divide(1.0, q, out=q)
+    cos = np.subtract(1.0, t2, out=t2)
+    cos *= q
+    sin = np.add(t, t, out=t)
+    sin *= q
+    return cos, sin
 
 
 @dataclass(frozen=True)
@@ -104,6 +110,7 @@ class TrajectoryGenerator:
     angular_granularity: float
     include_last_point: bool
     limit_vel_cmd_in_traj: bool
+    _layouts: LastValue[_Layout] = field(default_factory=LastValue, init=False, repr=False, compare=False)
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any], kinematics: KinematicParameters) -> TrajectoryGenerator:
@@ -158,67 +165,118 @@ class TrajectoryGenerator:
         What one axis contributes to a rollout depends only on its sample and the step count, so it is
         computed once per distinct pair, over the longest rollout, and shared: the same operations on the
         same inputs, hence the same bits, and the first ``n`` steps do not depend on how many follow."""
-        steps = self.step_counts(twists)
-        dt = self.sim_time / steps
-        n_max = int(steps.max())
+        layout = self._layouts.get((twists.shape, twists.tobytes()), lambda: self._layout(twists))
         kin = self.kinematics
-        wz, turn, turn_of = self._axis(
-            current.wz, kin.acc_lim_theta, kin.decel_lim_theta, twists[:, 2], steps, dt, n_max
-        )
-        vx, forward, forward_of = self._axis(current.vx, kin.acc_lim_x, kin.decel_lim_x, twists[:, 0], steps, dt, n_max)
-        vy, left, left_of = np.zeros(1), np.zeros((1, n_max)), np.zeros(len(twists), dtype=np.intp)
-        sideways = current.vy != 0.0 or bool(twists[:, 1].any())
+        wz, turn = self._axis(current.wz, kin.acc_lim_theta, kin.decel_lim_theta, layout.turn)
+        vx, forward = self._axis(current.vx, kin.acc_lim_x, kin.decel_lim_x, layout.forward)
+        vy, left = np.zeros(len(layout.left.target)), None
+        sideways = current.vy != 0.0 or layout.sideways
         if sideways:
-            vy, left, left_of = self._axis(current.vy, kin.acc_lim_y, kin.decel_lim_y, twists[:, 1], steps, dt, n_max)
+            vy, left = self._axis(current.vy, kin.acc_lim_y, kin.decel_lim_y, layout.left)
         turn[:, 0] += start.yaw
-        yaw = np.cumsum(turn, axis=1)
+        yaw = np.cumsum(turn, axis=1, out=turn)
         heading = np.empty_like(yaw)  # each step moves along the heading it starts with
         heading[:, 0] = start.yaw
         heading[:, 1:] = yaw[:, :-1]
         cos, sin = _cos_sin(heading)
         # coordinate-major, so that each coordinate's row is contiguous; poses is the (S, N, 3) view of it
-        coords = np.empty((3, len(twists), n_max + 1 + self.include_last_point))
+        coords = np.empty((3, len(twists), layout.n_max + 1 + self.include_last_point))
         coords[:, :, 0] = np.array([start.x, start.y, start.yaw])[:, None]
-        for group in np.array_split(np.argsort(steps, kind="stable"), min(GROUPS, len(twists))):
-            n = int(steps[group].max())  # the group is integrated only as far as its longest rollout
-            rows = turn_of[group]
-            c, s, ahead = cos[rows, :n], sin[rows, :n], forward[forward_of[group], :n]
-            path = np.empty((3, len(group), n))
-            dx, dy = ahead * c, ahead * s
+        for group in layout.groups:
+            n, members, rows = group.steps, group.members, group.turn
+            c, s, ahead = cos[rows, :n], sin[rows, :n], forward[group.forward, :n]
+            # x + 1j * y: one running sum adds both coordinates, each exactly as a sum of its own would
+            path = np.empty((len(members), n), dtype=complex)
+            dx, dy = path.real, path.imag
+            np.multiply(ahead, c, out=dx)
+            np.multiply(ahead, s, out=dy)
             if sideways:
-                aside = left[left_of[group], :n]
+                aside = left[group.left, :n]
                 dx -= aside * s
                 dy += aside * c
             dx[:, 0] += start.x
             dy[:, 0] += start.y
-            np.cumsum(dx, axis=1, out=path[0])
-            np.cumsum(dy, axis=1, out=path[1])
-            path[2] = yaw[rows, :n]
-            coords[:, group, 1 : n + 1] = path
-            coords[:, group, n + 1 :] = path[:, :, -1:]  # padding and include_last_point repeat the last pose
+            np.cumsum(path, axis=1, out=path)
+            coords[0, members, 1 : n + 1] = dx
+            coords[1, members, 1 : n + 1] = dy
+            coords[2, members, 1 : n + 1] = yaw[rows, :n]
+            coords[:, members, n + 1 :] = coords[:, members, n : n + 1]  # padding, include_last_point: last pose
         commands = twists
         if self.ramps and self.limit_vel_cmd_in_traj:  # the twist of each rollout's first step
-            commands = np.column_stack([vx[forward_of], vy[left_of], wz[turn_of]])
-        return Rollouts(commands, coords.transpose(1, 2, 0), steps + 1 + self.include_last_point, dt)
+            commands = np.column_stack([vx[layout.forward.pair_of], vy[layout.left.pair_of], wz[layout.turn.pair_of]])
+        return Rollouts(commands, coords.transpose(1, 2, 0), layout.steps + 1 + self.include_last_point, layout.dt)
+
+    def _layout(self, twists: FloatArray) -> _Layout:
+        """What integrating ``twists`` needs besides the start pose and twist (see :class:`_Layout`)."""
+        steps = self.step_counts(twists)
+        dt = self.sim_time / steps
+        dt.flags.writeable = False  # shared by the rollouts of every cycle with these samples
+        n_max = int(steps.max())
+        turn, forward, left = (_AxisSteps.of(twists[:, axis], steps, dt, n_max) for axis in (2, 0, 1))
+        groups = tuple(
+            _Group(int(steps[members].max()), members, turn.pair_of[members], forward.pair_of[members],
+                   left.pair_of[members])
+            for members in np.array_split(np.argsort(steps, kind="stable"), min(GROUPS, len(twists)))
+        )
+        return _Layout(steps, dt, n_max, turn, forward, left, bool(twists[:, 1].any()), groups)
 
     def _axis(
-        self,
-        current: float,
-        accel: float,
-        decel: float,
-        targets: FloatArray,
-        steps: NDArray[np.int64],
-        dt: FloatArray,
-        n: int,
-    ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
-        """One velocity axis of S rollouts over ``n`` steps, once per distinct (sample, steps) pair (samples
-        told apart by their bits, so 0.0 and -0.0 differ): the (U,) velocity (m/s or rad/s) of each pair's
-        first step, its (U, n) displacement per step (m or rad; 0 past the rollout's end) and the (S,) pair
-        of each rollout."""
+        self, current: float, accel: float, decel: float, axis: _AxisSteps
+    ) -> tuple[FloatArray, FloatArray]:
+        """One velocity axis of the rollouts, per (sample, steps) pair of ``axis``: the (U,) velocity (m/s or
+        rad/s) of each pair's first step and its (U, n) displacement per step (m or rad; 0 past the end)."""
+        if not self.ramps:
+            return axis.target[:, 0], axis.target * axis.active
+        velocity = project_velocity(current, accel, decel, axis.elapsed, axis.target)
+        first = velocity[:, 0].copy()
+        return first, np.multiply(velocity, axis.active, out=velocity)
+
+
+@dataclass(frozen=True)
+class _AxisSteps:
+    """One velocity axis of S rollouts of at most ``n`` steps, reduced to its U distinct (sample, steps)
+    pairs (samples told apart by their bits, so 0.0 and -0.0 differ): the (U, 1) sample of each pair, the
+    (U, n) time (s) at the end of each of its steps, each step's duration (s; 0 past the rollout's end),
+    and the (S,) pair of each rollout."""
+
+    target: FloatArray
+    elapsed: FloatArray
+    active: FloatArray
+    pair_of: NDArray[np.intp]
+
+    @classmethod
+    def of(cls, targets: FloatArray, steps: NDArray[np.int64], dt: FloatArray, n: int) -> _AxisSteps:
+        """The pairs of (S,) samples ``targets`` (m/s or rad/s) integrated in ``steps`` steps of ``dt`` s."""
         code = np.unique(targets.view(np.int64), return_inverse=True)[1]
         _, rows, pair_of = np.unique(steps * (code.max() + 1) + code, return_index=True, return_inverse=True)
         target, steps, dt = targets[rows, None], steps[rows, None], dt[rows, None]
         k = np.arange(1, n + 1)
-        active = (k <= steps) * dt  # the step's duration, 0 past the rollout's end
-        velocity = project_velocity(current, accel, decel, k * dt, target) if self.ramps else target
-        return velocity[:, 0], velocity * active, pair_of
+        return cls(target, k * dt, (k <= steps) * dt, pair_of)
+
+
+@dataclass(frozen=True)
+class _Group:
+    """Rollouts integrated together, only as far as the longest of them (``steps``): their indices and
+    the pair of each on the yaw, forward and sideways axes."""
+
+    steps: int
+    members: NDArray[np.intp]
+    turn: NDArray[np.intp]
+    forward: NDArray[np.intp]
+    left: NDArray[np.intp]
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """What integrating a sample set needs besides the start pose and twist, kept while the samples repeat:
+    (S,) step counts and step durations (s), the longest count, each axis's pairs, whether any sample
+    moves sideways, and the groups of similar length."""
+
+    steps: NDArray[np.int64]
+    dt: FloatArray
+    n_max: int
+    turn: _AxisSteps
+    forward: _AxisSteps
+    left: _AxisSteps
+    sideways: bool
+    groups: tuple[_Group, ...]

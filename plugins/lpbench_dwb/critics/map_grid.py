@@ -67,6 +67,7 @@ class MapGridCritic(Critic):
         self._grid: FloatArray = np.empty((0, 0))
         self._reachable = False
         self._costmap: LocalCostmap | None = None
+        self._frame: Frame | None = None
 
     @property
     def weight(self) -> float:
@@ -82,7 +83,7 @@ class MapGridCritic(Critic):
         return _manhattan_to_nearest(frame.costmap.shape, rows, cols) if len(rows) else None
 
     def prepare(self, frame: Frame) -> None:
-        self._costmap = frame.costmap
+        self._costmap, self._frame = frame.costmap, frame
         grid = self.grid(frame)
         self._reachable = grid is not None
         # nav2 scores cells no target reaches with one more than the number of cells
@@ -90,10 +91,10 @@ class MapGridCritic(Critic):
 
     def score(self, rollouts: Rollouts) -> Verdict:
         if self.aggregation == "last":
-            values, inside = self._values(rollouts.last)
+            values, inside = self._values(rollouts, last=True)
             scores = values
         else:
-            values, inside = self._values(rollouts.poses)
+            values, inside = self._values(rollouts, last=False)
             valid = rollouts.valid
             inside = (inside | ~valid).all(axis=1)
             scores = (
@@ -108,11 +109,23 @@ class MapGridCritic(Critic):
         # no target: every pose, the robot's own first, lies on an unreachable cell
         return Verdict(scores, {UNREACHABLE: np.ones(len(rollouts), dtype=bool)})
 
-    def _values(self, poses: FloatArray) -> tuple[FloatArray, np.ndarray]:
-        """Grid values under the points ``forward_point_distance`` ahead of (..., 3) poses, and which are on it."""
-        heading = poses[..., 2]
-        xy = poses[..., :2] + self.forward_point_distance * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
-        return self._costmap.lookup(self._grid, xy)
+    def _values(self, rollouts: Rollouts, last: bool) -> tuple[FloatArray, np.ndarray]:
+        """Grid values under the points ``forward_point_distance`` ahead of the rollouts' last (or all) poses,
+        and which are on it. The cells are found once per cycle for the critics looking as far ahead."""
+        distance, costmap = self.forward_point_distance, self._costmap
+        poses = "last" if last else "all"
+        key = f"cells {distance!r} m ahead of the {poses} poses of rollouts {id(rollouts)}"
+        # the memo holds on to the rollouts, so that no other object takes their id this cycle
+        _, (i, j, inside) = self._frame.shared(
+            key, lambda: (rollouts, costmap.cells(_ahead(rollouts.last if last else rollouts.poses, distance)))
+        )
+        return self._grid[i, j], inside
+
+
+def _ahead(poses: FloatArray, distance: float) -> FloatArray:
+    """(..., 2) points ``distance`` m ahead of (..., 3) poses (map)."""
+    heading = poses[..., 2]
+    return poses[..., :2] + distance * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
 
 
 def _path_cells(frame: Frame) -> tuple[np.ndarray, np.ndarray]:
