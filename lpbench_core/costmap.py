@@ -86,14 +86,7 @@ class LocalCostmap:
         )
         xs = origin[0] + (np.arange(cols) + 0.5) * res
         ys = origin[1] + (np.arange(rows) + 0.5) * res
-        kj = np.floor((xs - known_map.origin[0]) / known_map.resolution).astype(int)
-        ki = np.floor((ys - known_map.origin[1]) / known_map.resolution).astype(int)
-        in_j = (kj >= 0) & (kj < known_map.grid.shape[1])
-        in_i = (ki >= 0) & (ki < known_map.grid.shape[0])
-        static = known_map.grid[
-            np.ix_(np.clip(ki, 0, known_map.grid.shape[0] - 1), np.clip(kj, 0, known_map.grid.shape[1] - 1))
-        ]
-        unknown = ~(in_i[:, None] & in_j[None, :])
+        static, unknown = _known_window(known_map, xs, ys)
         sensed = np.zeros((rows, cols), dtype=bool)
         j = np.floor((scan[:, 0] - origin[0]) / res).astype(int)
         i = np.floor((scan[:, 1] - origin[1]) / res).astype(int)
@@ -114,7 +107,7 @@ class LocalCostmap:
         i = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.intp)
         rows, cols = self.shape
         inside = (i >= 0) & (j >= 0) & (i < rows) & (j < cols)
-        return np.clip(i, 0, rows - 1), np.clip(j, 0, cols - 1), inside
+        return _clamp(i, rows), _clamp(j, cols), inside
 
     def contains(self, extent: FloatArray) -> NDArray[np.bool_]:
         """Whether each (S, 4) box [x_min, y_min, x_max, y_max] (m) lies on the grid."""
@@ -131,6 +124,29 @@ class LocalCostmap:
         """Values of a grid shaped like this costmap at points (..., 2), and which points are on the grid."""
         i, j, inside = self.cells(xy)
         return grid[i, j], inside
+
+
+def _clamp(index: NDArray[np.intp], size: int) -> NDArray[np.intp]:
+    """``index`` clipped into [0, size - 1], in place (np.clip's result, without its overhead on small arrays)."""
+    if not np.ndim(index):
+        return np.intp(min(max(index, 0), size - 1))
+    np.maximum(index, 0, out=index)
+    return np.minimum(index, size - 1, out=index)
+
+
+def _known_window(known_map: KnownMap, xs: FloatArray, ys: FloatArray) -> tuple[NDArray[Any], NDArray[np.bool_]]:
+    """The known map's cells under the window's cell centres ``xs`` (columns) and ``ys`` (rows) (m, map),
+    and which centres are off it. A window wholly on the map is a slice of it (the centres ascend, so
+    their cells are consecutive when the first and last are ``len - 1`` apart)."""
+    kj = np.floor((xs - known_map.origin[0]) / known_map.resolution).astype(int)
+    ki = np.floor((ys - known_map.origin[1]) / known_map.resolution).astype(int)
+    height, width = known_map.grid.shape
+    if len(ki) and len(kj):
+        i0, i1, j0, j1 = int(ki[0]), int(ki[-1]), int(kj[0]), int(kj[-1])
+        if i1 - i0 == len(ki) - 1 and j1 - j0 == len(kj) - 1 and min(i0, j0) >= 0 and i1 < height and j1 < width:
+            return known_map.grid[i0 : i1 + 1, j0 : j1 + 1], np.zeros((len(ki), len(kj)), dtype=bool)
+    off = ~(((ki >= 0) & (ki < height))[:, None] & ((kj >= 0) & (kj < width))[None, :])
+    return known_map.grid[np.ix_(_clamp(ki, height), _clamp(kj, width))], off
 
 
 def _reach(settings: CostmapSettings) -> float:

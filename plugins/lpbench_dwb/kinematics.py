@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -90,9 +90,23 @@ def axis_samples(
     """Evenly spaced velocities reachable on one axis within ``dt`` seconds, ascending (nav2's
     OneDVelocityIterator): ``count`` values spanning the window, plus exactly 0 where the window crosses it.
     Each value is the previous one plus the increment, as the iterator steps, to the last bit."""
-    current = min(max(current, lowest), highest)
-    v_max = float(project_velocity(current, accel, decel, dt, highest))
-    v_min = float(project_velocity(current, accel, decel, dt, lowest))
+    (v_min, v_max), = windows([current], [lowest], [highest], [accel], [decel], dt).tolist()
+    return spaced(v_min, v_max, count)
+
+
+def windows(
+    current: Sequence[float], lowest: Sequence[float], highest: Sequence[float], accel: Sequence[float],
+    decel: Sequence[float], dt: float,
+) -> FloatArray:
+    """(A, 2) [v_min, v_max] per axis: the velocities within [lowest, highest] reachable from ``current``
+    (clamped into them) within ``dt`` seconds under the axis's limits."""
+    start = [min(max(c, low), high) for c, low, high in zip(current, lowest, highest)]
+    limits = np.array([start, accel, decel], dtype=float)[:, :, None]  # (3, A, 1)
+    return project_velocity(limits[0], limits[1], limits[2], dt, np.column_stack([lowest, highest]).astype(float))
+
+
+def spaced(v_min: float, v_max: float, count: int) -> FloatArray:
+    """The samples of the window [v_min, v_max] (see :func:`axis_samples`)."""
     if abs(v_max - v_min) < EPSILON:
         return np.array([v_min])
     increment = (v_max - v_min) / (max(2, count) - 1)
@@ -126,16 +140,22 @@ class VelocitySampler:
     def samples(self, current: Twist, dt: float) -> FloatArray:
         """(S, 3) twists [vx, vy, wz] (base_link) reachable from ``current`` within ``dt`` seconds."""
         k = self.kinematics
-        vx = axis_samples(current.vx, k.min_vel_x, k.max_vel_x, k.acc_lim_x, k.decel_lim_x, dt, self.vx_samples)
-        vy = axis_samples(current.vy, k.min_vel_y, k.max_vel_y, k.acc_lim_y, k.decel_lim_y, dt, self.vy_samples)
-        wz = axis_samples(
-            current.wz, -k.max_vel_theta, k.max_vel_theta, k.acc_lim_theta, k.decel_lim_theta, dt, self.vtheta_samples
+        window = windows(
+            [current.vx, current.vy, current.wz],
+            [k.min_vel_x, k.min_vel_y, -k.max_vel_theta],
+            [k.max_vel_x, k.max_vel_y, k.max_vel_theta],
+            [k.acc_lim_x, k.acc_lim_y, k.acc_lim_theta],
+            [k.decel_lim_x, k.decel_lim_y, k.decel_lim_theta],
+            dt,
         )
-        return self._grids.get((vx.tobytes(), vy.tobytes(), wz.tobytes()), lambda: self._grid(vx, vy, wz))
+        return self._grids.get(window.tobytes(), lambda: self._grid(window.tolist()))
 
-    def _grid(self, vx: FloatArray, vy: FloatArray, wz: FloatArray) -> FloatArray:
-        """The admissible (S, 3) combinations of the axes' values, read-only (the memo shares them)."""
-        grid = np.stack(np.meshgrid(vx, vy, wz, indexing="ij"), axis=-1).reshape(-1, 3)
+    def _grid(self, window: list[list[float]]) -> FloatArray:
+        """The admissible (S, 3) combinations of the axes' samples in their [v_min, v_max] ``window``
+        (vx, vy, wz), read-only (the memo shares them)."""
+        counts = (self.vx_samples, self.vy_samples, self.vtheta_samples)
+        axes = [spaced(v_min, v_max, count) for (v_min, v_max), count in zip(window, counts)]
+        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
         grid = grid[self.kinematics.valid_speeds(grid)]
         grid.flags.writeable = False
         return grid

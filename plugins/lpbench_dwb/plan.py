@@ -41,6 +41,8 @@ class GlobalPlan:
             raise PlanningFailed("received a plan with zero poses")
         self.poses = np.array(poses, dtype=float)
         self.settings = settings
+        # (len(poses) - 1,) segment lengths (m), found once: each depends on its two poses only
+        self._segments = np.linalg.norm(np.diff(self.poses[:, :2], axis=0), axis=1)
 
     def local_part(self, robot: Pose2D, window_radius: float) -> FloatArray:
         """The (K, 3) poses the critics see: from the first pose within reach of the robot (searched up to
@@ -49,7 +51,7 @@ class GlobalPlan:
         s = self.settings
         start_radius = min(window_radius, s.prune_distance) if s.prune_plan else window_radius
         end_radius = min(window_radius, s.forward_prune_distance) if s.shorten_transformed_plan else window_radius
-        travelled = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.poses[:, :2], axis=0), axis=1))])
+        travelled = np.concatenate([[0.0], np.cumsum(self._segments)])
         beyond = np.flatnonzero(travelled > s.prune_distance)
         prune_point = int(beyond[0]) if len(beyond) else len(self.poses)
         distance = np.hypot(self.poses[:, 0] - robot.x, self.poses[:, 1] - robot.y)
@@ -59,7 +61,7 @@ class GlobalPlan:
         end = begin + int(far[0]) if len(far) else len(self.poses)
         local = self.poses[begin:end]
         if s.prune_plan:
-            self.poses = self.poses[begin:]
+            self.poses, self._segments = self.poses[begin:], self._segments[begin:]
         if len(local) == 0:
             raise PlanningFailed("the global plan has no pose near the robot (resulting plan has 0 poses)")
         return local
