@@ -443,7 +443,7 @@ def _print_summary(folder: Path, registry: Registry, metrics: tuple[str, ...], e
     elif summary.empty:
         click.echo("no trials stored")
     else:
-        print_summary(make_console(), summary, values, grading.where() if grading is not None else None)
+        print_summary(make_console(), summary, values, grading.where(listing=True) if grading is not None else None)
 
 
 @cli.command()

@@ -57,15 +57,19 @@ class Graded:
     def label_of(self, world: str) -> str | None:
         return self.labels[int(self.bins[world])] if world in self.bins.index else None
 
-    def where(self) -> dict[str, str]:
-        """Per bin label, what it holds: how many worlds, which, and their combined difficulty."""
+    def worlds(self) -> dict[str, list[str]]:
+        """Per bin label, its worlds by name."""
+        return {label: sorted(self.bins.index[self.bins == k]) for k, label in enumerate(self.labels)}
+
+    def where(self, listing: bool = False) -> dict[str, str]:
+        """Per bin label, what it holds: how many worlds, their combined difficulty and, with ``listing``,
+        which."""
         out = {}
-        for k, label in enumerate(self.labels):
-            worlds = sorted(self.bins.index[self.bins == k])
+        for k, (label, worlds) in enumerate(self.worlds().items()):
             values = self.measures.loc[worlds, COMBINED]
             ends = " (easiest)" if k == 0 else " (hardest)" if k == self.count - 1 else ""
-            out[label] = (f"{len(worlds)} worlds{ends}, difficulty {values.min():+.2f} to {values.max():+.2f}: "
-                          f"{', '.join(worlds)}")
+            out[label] = (f"{len(worlds)} worlds{ends}, difficulty {values.min():+.2f} to {values.max():+.2f}"
+                          + (f": {', '.join(worlds)}" if listing else ""))
         return out
 
     @property

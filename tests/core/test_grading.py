@@ -63,4 +63,6 @@ def test_worlds_are_grouped_in_bins_easiest_first_and_paired_within_them():
     # every trial of a bin is paired with the other planner's in the same world and of the same index
     pair = summary.pairs.set_index("scenario").loc["difficulty 1 of 4"]
     assert pair["n_pairs"] == 4 and pair["median_difference"] == pytest.approx(-0.5)
-    assert "gen_00, gen_01" in grading.where()["difficulty 1 of 4"]
+    assert grading.worlds()["difficulty 1 of 4"] == ["gen_00", "gen_01"]
+    assert grading.where(listing=True)["difficulty 1 of 4"].endswith(": gen_00, gen_01")
+    assert grading.where()["difficulty 1 of 4"].startswith("2 worlds (easiest), difficulty ")

@@ -4,7 +4,7 @@ A probe script is put at the top of a copy of the page. It records script errors
 ``console.error`` calls and ``alert`` calls. After the page has loaded it reads what the tests check (the
 summary table's and the people table's headers and cells, the sections, whether each figure drew its SVG,
 its traces as plotly holds them, with the values of short ones, and the points it drew; the rows of the
-table of worlds where planners disagree), sorts the trial table by sim time and filters
+tables of difficulty bins and of worlds where planners disagree), sorts the trial table by sim time and filters
 it for "collision", and writes all of it as JSON into a ``<pre id="lpbench-probe">`` element;
 ``--dump-dom`` then returns the DOM with it. A trial page gets a probe of its own (:data:`TRIAL_PROBE`), which
 drives the page's ``window.lpbenchTrial`` and reads back what it drew.
@@ -94,6 +94,9 @@ PROBE = "<script>\n(function () {\n" + WATCH + """  window.addEventListener("loa
       sections: Array.from(document.querySelectorAll("main > section")).map(function (e) { return e.id; }),
       nav: texts("nav a"),
       people: people,
+      bins: Array.from(document.querySelectorAll("#bins-table tbody tr")).map(function (r) {
+        return Array.from(r.cells).map(function (c) { return c.textContent.trim(); });
+      }),
       disagreements: Array.from(document.querySelectorAll("#disagreement-table tbody tr")).map(function (r) {
         return Array.from(r.cells).map(function (c) { return c.textContent.trim(); });
       }),

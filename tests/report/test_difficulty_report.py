@@ -51,9 +51,10 @@ def test_the_page_loads_and_has_the_difficulty_section(page):
 def test_table_i_has_a_row_per_difficulty_bin_of_two_worlds(page):
     assert page["scenarios"] == ["difficulty 1 of 3", "difficulty 2 of 3", "difficulty 3 of 3"]
     easiest_first = by_ease()
-    for k in range(3):
-        assert ", ".join(sorted(easiest_first[2 * k:2 * k + 2])) in page["summaryText"]
-    assert "2 worlds (easiest)" in page["summaryText"] and "2 worlds (hardest)" in page["summaryText"]
+    assert [row[0] for row in page["bins"]] == page["scenarios"]
+    for k, (label, held, which) in enumerate(page["bins"]):
+        assert which == ", ".join(sorted(easiest_first[2 * k:2 * k + 2])) and held in page["summaryText"]
+    assert page["bins"][0][1].startswith("2 worlds (easiest)") and page["bins"][2][1].startswith("2 worlds (hardest)")
 
 
 def test_success_rate_and_score_per_bin_are_the_stored_outcomes(page, trials):
@@ -87,7 +88,7 @@ def test_the_worlds_where_the_planners_disagree_are_listed_and_drawn(page, trial
     disagree = sorted(w for w in rates.index
                       if rates.loc[w, "dwb"] != rates.loc[w, "teb"] or scores.loc[w, "dwb"] != scores.loc[w, "teb"])
     listed = [row[0] for row in page["disagreements"]]
-    assert sorted(listed) == disagree
+    assert sorted(listed) == disagree and len(listed) >= 2  # the campaign's worlds include such worlds
     spreads = [abs(rates.loc[w, "dwb"] - rates.loc[w, "teb"]) for w in listed]
     assert spreads == sorted(spreads, reverse=True)  # the largest difference in success first
     keys = dict(zip(zip(trials["world"], trials["planner"]), trials["key"]))  # one trial per world and planner
