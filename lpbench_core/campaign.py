@@ -43,6 +43,7 @@ from .registry import Registry
 from .robot import load_robot
 from .scenario import SETTINGS, ComponentConfig, RunSettings, Scenario
 from .schema import Anything, Either, Fields, Key, ListOf, MapOf, Number, Text, table
+from .world_measures import carried_difficulty
 from .worlds import check_task_room
 
 LABEL = Text(forbidden="|#")
@@ -254,8 +255,6 @@ def _within(registry: Registry, name: str, ranges: Mapping[str, list[float]], wh
     """Whether world ``name``'s difficulty measures lie in ``ranges`` ({measure: [min, max]})."""
     if not ranges:
         return True
-    from .generate import carried_difficulty
-
     measures = carried_difficulty(registry.world(name))
     for measure, (low, high) in ranges.items():
         if measure not in measures:

@@ -42,6 +42,7 @@ from .printed_compare import print_comparison
 from .printed_summary import chosen_metrics, make_console, metric_options, print_report_line, print_summary
 from .summary import HEADLINE, SIGNIFICANCE, format_number, summarise_wide
 from .worker import registry_for
+from .world_measures import carried_difficulty
 from .worlds import check_task_room
 
 if TYPE_CHECKING:
@@ -133,8 +134,6 @@ def worlds(ctx: click.Context, as_json: bool, world_folders: tuple[str, ...]) ->
     subcommands write worlds."""
     if ctx.invoked_subcommand is not None:
         return
-    from .generate import carried_difficulty
-
     registry = _registry(world_folders=world_folders)
     data = []
     for name in registry.names("world"):

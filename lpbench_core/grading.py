@@ -12,11 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .generate.difficulty import NAMES, combined_difficulty
+from .world_measures import NAMES, combined_difficulty
 
 COMBINED = "difficulty"
 """The combined difficulty's name: the mean of BARN's five measures as signed z-scores over the campaign's
-worlds (:func:`~lpbench_core.generate.difficulty.combined_difficulty`), dimensionless, larger is harder."""
+worlds (:func:`~lpbench_core.world_measures.combined_difficulty`), dimensionless, larger is harder."""
 MIN_WORLDS = 6
 """A campaign that ran in at least this many worlds carrying difficulty measures is reported by difficulty."""
 MAX_BINS = 4
@@ -100,7 +100,7 @@ def by_bin(wide: pd.DataFrame, grading: Graded) -> pd.DataFrame:
     (other scenarios keep their own), ``trial_index`` pairs each trial with the same scenario's trial of
     the same index, and the rows are in bin order, easiest first, then the other scenarios."""
     scenario = wide["cell"].str.split("|").str[0]
-    label = wide["world"].map(lambda w: grading.label_of(w))
+    label = wide["world"].map(grading.label_of)
     row = label.where(label.notna(), scenario)
     order = wide["world"].map(lambda w: float(grading.bins.get(w, math.inf)))
     out = wide.assign(cell=row + "|" + wide["planner"], scenario=row,

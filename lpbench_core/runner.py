@@ -19,7 +19,6 @@ import numpy as np
 from .components import Component, MetricComponent
 from .errors import PlanningFailed, UserError
 from .faults import ComponentFault, Guarded, call, optional_method
-from .generate import carried_difficulty
 from .geometry import FloatArray, Path, Pose2D, Twist, distances_to_polyline, wrap_angle
 from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
@@ -32,6 +31,7 @@ from .registry import Registry, kind_label
 from .robot import RobotModel, load_robot
 from .scenario import ComponentConfig, RunSettings, Scenario
 from .trace import PlanRecord, Trace, TraceRecorder
+from .world_measures import carried_difficulty
 
 
 @dataclass(frozen=True)

@@ -12,9 +12,9 @@ import numpy as np
 import pandas as pd
 import plotly.graph_objects as go
 
-from lpbench_core.generate.difficulty import HARDER_WHEN, UNITS
 from lpbench_core.grading import COMBINED, Graded, equal_count_bins
 from lpbench_core.outcome import Outcome
+from lpbench_core.world_measures import HARDER_WHEN, UNITS
 
 from .figures import facet_grid
 from .style import base_layout, plot_text
@@ -23,18 +23,23 @@ SCORE = "barn_score"
 DISAGREEMENTS_SHOWN = 10
 
 
-def _ticks(values: pd.Series, bins: pd.Series, count: int) -> list[str]:
-    """Each bin's range of ``values``, easiest bin first."""
+def _ticks(values: pd.Series, bins: pd.Series, count: int, harder: str) -> list[str]:
+    """Each bin's range of ``values``, easiest bin first, from its easier end (``harder``: which way)."""
     out = []
     for k in range(count):
         inside = values[bins == k]
-        low, high = (inside.min(), inside.max()) if _harder_of(values.name) == "larger" else (inside.max(), inside.min())
+        low, high = (inside.min(), inside.max()) if harder == "larger" else (inside.max(), inside.min())
         out.append(f"{low:.4g} to {high:.4g}" if low != high else f"{low:.4g}")
     return out
 
 
-def _harder_of(name: object) -> str:
-    return "larger" if name == COMBINED else HARDER_WHEN[str(name)]
+def _harder_of(name: str) -> str:
+    return "larger" if name == COMBINED else HARDER_WHEN[name]
+
+
+def _scored(trials: pd.DataFrame) -> bool:
+    """Whether the trials' BARN score is stored."""
+    return SCORE in trials and bool(trials[SCORE].notna().any())
 
 
 def _unit(name: str) -> str:
@@ -46,14 +51,15 @@ def by_measure(wide: pd.DataFrame, grading: Graded, planners: Sequence[str], col
     """A panel per difficulty measure (the combined one first): each planner's success rate (%), or, when
     ``scored``, its mean BARN score over all trials (a failure scores 0), against equal-count bins of the
     measure over the worlds, easiest bin on the left. ``None`` for a score not stored."""
-    if scored and not (SCORE in wide and wide[SCORE].notna().any()):
+    if scored and not _scored(wide):
         return None
     count = grading.count
     figure, places = facet_grid([f"{name} ({_unit(name)})" for name in grading.names], shared_yaxes=True)
     for (row, col), name in zip(places, grading.names):
         values = grading.measures[name]
-        bins = equal_count_bins(values, _harder_of(name), count)
-        ticks = _ticks(values, bins, count)
+        harder = _harder_of(name)
+        bins = equal_count_bins(values, harder, count)
+        ticks = _ticks(values, bins, count, harder)
         trials = wide[wide["world"].isin(bins.index)]
         for planner in planners:
             mine = trials[trials["planner"] == planner].groupby(trials["world"].map(bins))
@@ -110,7 +116,7 @@ def disagreements(wide: pd.DataFrame, grading: Graded, planners: Sequence[str], 
     """The worlds where the planners' success rates differ most, ties broken by the spread of their mean
     BARN scores (over all trials, a failure scoring 0); worlds where they agree on both are left out."""
     trials = wide[wide["world"].isin(grading.bins.index)].sort_values("trial_index", kind="stable")
-    scored = SCORE in trials and trials[SCORE].notna().any()
+    scored = _scored(trials)
     rows = []
     for world, group in trials.groupby("world", sort=True):
         rate, score, cells = {}, {}, {}
@@ -143,8 +149,8 @@ def disagreements(wide: pd.DataFrame, grading: Graded, planners: Sequence[str], 
 def drawn_scenarios(wide: pd.DataFrame, grading: Graded, shown: Sequence[Disagreement]) -> list[str]:
     """The scenarios whose maps the report draws for a campaign by difficulty: those of the worlds in
     ``shown``, in its order, then those of each bin's hardest world, easiest bin first."""
-    hardest = [grading.measures.loc[grading.bins.index[grading.bins == k], COMBINED].idxmax()
-               for k in range(grading.count)]
+    combined = grading.measures[COMBINED]
+    hardest = [max(worlds, key=combined.__getitem__) for worlds in grading.worlds().values()]
     worlds = list(dict.fromkeys([d.world for d in shown] + hardest))
     scenario = wide["cell"].str.split("|").str[0]
     return list(dict.fromkeys(s for w in worlds for s in scenario[wide["world"] == w]))

@@ -28,15 +28,15 @@ from lpbench_core.errors import UserError
 from lpbench_core.geometry import Footprint
 from lpbench_core.names import unknown_name_message
 from lpbench_core.robot import RobotModel, load_robot
-from lpbench_core.worlds import World
+from lpbench_core.world_measures import NAMES, carried_difficulty, read_difficulty
 
 from .barn import barn_grid, barn_layout, describe_field, make_barn
 from .build import Maker, generate_one, world_from_layout
 from .cspace import MARGIN
-from .difficulty import NAMES, Difficulty, world_difficulty
+from .difficulty import Difficulty, world_difficulty
 from .office import make_office
 from .warehouse import make_warehouse
-from .world import GeneratedWorld, read_difficulty
+from .world import GeneratedWorld
 
 __all__ = ["KINDS", "GeneratedWorld", "Difficulty", "NAMES", "generate", "write_worlds", "import_barn",
            "read_difficulty", "read_index", "world_components", "world_difficulty", "INDEX", "carried_difficulty"]
@@ -145,16 +145,6 @@ def read_index(directory: Path | str) -> list[dict[str, Any]]:
         return list(data["worlds"])
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise UserError(f"{path}: not an index of generated worlds ({type(exc).__name__}: {exc})") from exc
-
-
-def carried_difficulty(world: World) -> dict[str, float]:
-    """The difficulty measures ``world``'s file carries (a generated world's), by name; none for another."""
-    if world.source is None:
-        return {}
-    try:
-        return read_difficulty(world.source)
-    except UserError:  # a world file of another kind carries none
-        return {}
 
 
 def world_components(directory: Path | str) -> list[WorldComponent]:

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Iterable, Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,21 +57,13 @@ DISPERSION_RAYS = tuple(sorted(
 BARN_DISPERSION_CELLS = 3
 """BARN's dispersion radius: three of its cells."""
 
-NAMES = ("distance_to_closest_obstacle", "average_visibility", "dispersion", "characteristic_dimension",
-         "tortuosity", "route_length")
-"""The measures in BARN's order (its ``metrics_files``), then the route length."""
-UNITS = {"distance_to_closest_obstacle": "m", "average_visibility": "m", "dispersion": "1",
-         "characteristic_dimension": "m", "tortuosity": "1", "route_length": "m"}
-HARDER_WHEN = {"distance_to_closest_obstacle": "smaller", "average_visibility": "smaller", "dispersion": "larger",
-               "characteristic_dimension": "smaller", "tortuosity": "larger", "route_length": "larger"}
-"""Which way each measure makes a world harder."""
 
 
 @dataclass(frozen=True)
 class Difficulty:
-    """BARN's five measures and the route's length (units in :data:`UNITS`); larger is harder for
-    dispersion and tortuosity, smaller is harder for the distance, visibility and characteristic
-    dimension."""
+    """BARN's five measures and the route's length (units in :data:`~lpbench_core.world_measures.UNITS`);
+    larger is harder for dispersion and tortuosity, smaller is harder for the distance, visibility and
+    characteristic dimension."""
 
     distance_to_closest_obstacle: float
     average_visibility: float
@@ -81,7 +73,7 @@ class Difficulty:
     route_length: float
 
     def as_dict(self) -> dict[str, float]:
-        """The measures by name, in :data:`NAMES` order."""
+        """The measures by name, in :data:`~lpbench_core.world_measures.NAMES` order."""
         return {name: float(value) for name, value in asdict(self).items()}
 
 
@@ -208,23 +200,3 @@ def world_difficulty(world: World, footprint: Footprint, task: str | None = None
                         f"no route from start to goal")
     radius = default_dispersion_radius(footprint, margin) if dispersion_radius is None else dispersion_radius
     return measures(space, route, radius)
-
-
-def z_scores(rows: Sequence[Mapping[str, float]], names: Iterable[str] = NAMES[:5]) -> list[dict[str, float]]:
-    """Each row's measures as BARN normalises them over its dataset (``normalize_metrics.py``):
-    (value - mean) / standard deviation over ``rows``, by name; 0 where every row has the same value."""
-    out: list[dict[str, float]] = [{} for _ in rows]
-    for name in names:
-        values = np.array([row[name] for row in rows], dtype=float)
-        spread = float(values.std())
-        for k, v in enumerate(values):
-            out[k][name] = float((v - values.mean()) / spread) if spread > 0.0 else 0.0
-    return out
-
-
-def combined_difficulty(rows: Sequence[Mapping[str, float]]) -> list[float]:
-    """One difficulty per row: the mean of BARN's five measures as :func:`z_scores` over ``rows``, each
-    signed so that larger is harder (:data:`HARDER_WHEN`). Dimensionless; 0 is the set's average world."""
-    names = NAMES[:5]
-    signs = {name: 1.0 if HARDER_WHEN[name] == "larger" else -1.0 for name in names}
-    return [float(np.mean([signs[name] * z[name] for name in names])) for z in z_scores(rows, names)]

@@ -10,19 +10,17 @@ top-level mapping instead of the comment block (``difficulty_key``).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Mapping
 
 import yaml
 
-from lpbench_core.errors import UserError
 from lpbench_core.geometry import Footprint, Pose2D
+from lpbench_core.world_measures import UNITS
 from lpbench_core.worlds import WORLD, Obstacle, World, check_task_room, parse_world
 
 from . import text
-from .difficulty import NAMES, UNITS, Difficulty
+from .difficulty import Difficulty
 
 TASK = "main"
 """The name of a generated world's one task."""
@@ -106,26 +104,3 @@ def validated(world: GeneratedWorld, footprint: Footprint) -> World:
     if loaded.obstacles != world.obstacles or added != world.unmapped:
         raise AssertionError(f"{world.name}: the file does not hold the obstacles that were checked")
     return loaded
-
-
-_MEASURE = re.compile(r"^#\s+(\w+):\s+(\S+)")
-
-
-def read_difficulty(path: Path | str) -> dict[str, float]:
-    """The measures a generated world file carries, by name (:data:`~.difficulty.NAMES`), from its
-    ``difficulty`` key or its comment block; a :class:`UserError` when it carries none."""
-    path = Path(path)
-    lines = path.read_text(encoding="utf-8").splitlines()
-    out: dict[str, float] = {}
-    if "difficulty:" in lines:
-        data = yaml.safe_load("\n".join(lines))
-        out = {k: float(v) for k, v in (data.get("difficulty") or {}).items()}
-    elif "# difficulty:" in lines:
-        for line in lines[lines.index("# difficulty:") + 1:]:
-            match = _MEASURE.match(line)
-            if not match or not line.startswith("#   "):
-                break
-            out[match.group(1)] = float(match.group(2))
-    if set(NAMES) - set(out):
-        raise UserError(f"{path}: carries no difficulty measures (not a generated world?)")
-    return {name: out[name] for name in NAMES}

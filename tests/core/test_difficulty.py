@@ -16,19 +16,17 @@ from lpbench_core.geometry import Footprint
 from lpbench_core.generate.cspace import CSpace, OccupancyGrid, Route
 from lpbench_core.generate.difficulty import (
     DISPERSION_RAYS,
-    NAMES,
     average_visibility,
     barn_cell,
     characteristic_dimension,
-    combined_difficulty,
     default_dispersion_radius,
     dispersion,
     distance_to_closest_obstacle,
     measures,
     tortuosity,
     world_difficulty,
-    z_scores,
 )
+from lpbench_core.world_measures import NAMES, combined_difficulty, z_scores
 from lpbench_core.worlds import parse_world
 
 MIR100 = Footprint.rectangle(0.90, 0.586)

@@ -33,10 +33,10 @@ from lpbench_core.generate.cspace import (
     grown,
     heading_index,
 )
-from lpbench_core.generate.difficulty import NAMES
 from lpbench_core.generate.office import narrowest_door
 from lpbench_core.maps import KnownMap
 from lpbench_core.robot import load_robot
+from lpbench_core.world_measures import NAMES
 from lpbench_core.worlds import World, check_task_room, load_world
 
 ROBOT = load_robot()

@@ -15,8 +15,8 @@ import pytest
 
 from lpbench_core import results
 from lpbench_core.generate import read_index
-from lpbench_core.generate.difficulty import NAMES, combined_difficulty
 from lpbench_core.outcome import Outcome
+from lpbench_core.world_measures import NAMES, combined_difficulty
 from lpbench_reports.trial_page import trial_page_name
 
 from . import browser
