@@ -106,7 +106,10 @@ class LocalCostmap:
         j = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.intp)
         i = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.intp)
         rows, cols = self.shape
-        inside = (i >= 0) & (j >= 0) & (i < rows) & (j < cols)
+        # a negative index is a huge unsigned one: one comparison per axis checks both ends
+        inside = (i.view(np.uintp) < rows) & (j.view(np.uintp) < cols)
+        if inside.all():  # nothing to clip
+            return i, j, inside
         return _clamp(i, rows), _clamp(j, cols), inside
 
     def contains(self, extent: FloatArray) -> NDArray[np.bool_]:

@@ -78,7 +78,10 @@ class Rollouts:
         """The rollouts at ``index``, trimmed to their own longest length."""
         counts = self.counts[index]
         width = int(counts.max()) if len(counts) else 1
-        return Rollouts(self.commands[index], self.poses[index, :width], counts, self.step[index])
+        subset = Rollouts(self.commands[index], self.poses[index, :width], counts, self.step[index])
+        if "extent" in self.__dict__:  # the boxes found already: the trimmed poses are padding, within them
+            subset.__dict__["extent"] = self.extent[index]
+        return subset
 
     def pose_at(self, time: float) -> FloatArray:
         """(S, 3) poses ``time`` seconds into each rollout, linearly interpolated, clamped to its ends."""

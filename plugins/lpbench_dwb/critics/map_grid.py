@@ -43,7 +43,8 @@ def _plan_cells(costmap: LocalCostmap, xy: FloatArray) -> tuple[np.ndarray, np.n
 def _manhattan_to_nearest(shape: tuple[int, int], rows: np.ndarray, cols: np.ndarray) -> FloatArray:
     """For every cell, the least |di| + |dj| to any of the target cells (whole numbers, exact)."""
     if len(rows) == 1:  # one target (the goal critics'): in closed form, 5x faster than the transform
-        return np.add.outer(np.abs(np.arange(shape[0]) - rows[0]), np.abs(np.arange(shape[1]) - cols[0])).astype(float)
+        rows_off, cols_off = (np.abs(np.arange(size, dtype=float) - at) for size, at in zip(shape, (rows[0], cols[0])))
+        return np.add.outer(rows_off, cols_off)
     others = np.ones(shape, dtype=bool)
     others[rows, cols] = False
     return distance_transform_cdt(others, metric="taxicab").astype(float)

@@ -73,8 +73,10 @@ class ObstacleFootprintCritic(Critic):
         vertices = footprint.vertices
         outline = densify(np.vstack([vertices, vertices[:1]]), resolution)[:-1] / resolution
         self._outline = (outline[:, 0] + 1j * outline[:, 1]).astype(np.complex64)  # in cells, x + 1j * y
+        radius = footprint.circumscribed_radius
         # farther (m) than this from the centre, nothing lies in a cell under the outline
-        self._reach = footprint.circumscribed_radius + math.sqrt(2) * resolution
+        self._reach = radius + math.sqrt(2) * resolution
+        self._margin = np.array([-radius, -radius, radius, radius])  # grows a box of positions to hold the robot
         self._concern: FloatArray = np.empty((0, 0))
         self._danger: FloatArray = np.empty((0, 0))
         self._known: tuple[KnownMap, ObstacleSet] | None = None
@@ -102,8 +104,7 @@ class ObstacleFootprintCritic(Critic):
         poses, valid = rollouts.poses, rollouts.valid
         centre_on = np.ones(valid.shape, dtype=bool)
         footprint_on = np.ones(valid.shape, dtype=bool)
-        radius = self._footprint.circumscribed_radius
-        unsure = ~costmap.contains(rollouts.extent + np.array([-radius, -radius, radius, radius]))
+        unsure = ~self._on_grid(rollouts)
         if unsure.any():
             edge = poses[unsure]
             centre_on[unsure] = costmap.cells(edge[..., :2])[2]
@@ -139,15 +140,17 @@ class ObstacleFootprintCritic(Critic):
     def lower_bound(self, rollouts: Rollouts) -> FloatArray:
         """The outline cost at the last pose: the score itself of a legal rollout, a floor under the sum
         (which adds the first pose's, every rollout's, too)."""
-        radius = self._footprint.circumscribed_radius
-        on_grid = self._frame.costmap.contains(rollouts.extent + np.array([-radius, -radius, radius, radius]))
-        rows = np.flatnonzero(on_grid)
+        rows = np.flatnonzero(self._on_grid(rollouts))
         bound = np.zeros(len(rollouts))
         if len(rows):
             bound[rows] = self._highest_costs(rollouts.poses[rows, rollouts.counts[rows] - 1])
             if self.sum_scores:
                 bound[rows] += self._highest_costs(rollouts.poses[rows[0], :1])[0]
         return bound
+
+    def _on_grid(self, rollouts: Rollouts) -> NDArray[np.bool_]:
+        """(S,) whether the footprint stays on the grid at every pose, by each rollout's bounding box."""
+        return self._frame.costmap.contains(rollouts.extent + self._margin)
 
     def _highest_costs(self, poses: FloatArray) -> FloatArray:
         """(P,) highest known cost under the outline at (P, 3) poses whose footprint lies on the grid."""
