@@ -20,6 +20,14 @@ def unwrap_from(theta0: float, thetas: FloatArray) -> FloatArray:
     return theta0 + np.cumsum(steps)
 
 
+def split_intervals(pieces: np.ndarray) -> tuple[np.ndarray, FloatArray]:
+    """For intervals cut into ``pieces`` (ints >= 1) equal parts each: per part, the interval it lies in and
+    where in it it starts, as a fraction ``j / pieces`` of the interval (``j`` = 0 … pieces - 1)."""
+    interval = np.repeat(np.arange(len(pieces)), pieces)
+    first = np.repeat(np.cumsum(pieces) - pieces, pieces)  # per part, the index of its interval's first part
+    return interval, (np.arange(len(interval)) - first) / pieces[interval]
+
+
 @dataclass(frozen=True)
 class Band:
     poses: FloatArray
@@ -82,23 +90,26 @@ class Band:
         about ``dt_ref`` (new poses interpolated in time), and the pose after an interval shorter than
         ``dt_ref - dt_hysteresis`` is removed (merging it with the next), keeping the band within
         ``[min_samples, max_samples]`` poses. Start and goal are never removed."""
-        pieces = np.where(self.dts > dt_ref + dt_hysteresis, np.maximum(np.round(self.dts / dt_ref), 2), 1).astype(int)
-        room = max_samples - len(self)
-        if pieces.sum() - len(self.dts) > room:
+        dts = self.dts
+        long = dts > dt_ref + dt_hysteresis
+        pieces = np.ones(len(dts), dtype=int)
+        if long.any():
+            pieces[long] = np.maximum(np.round(dts[long] / dt_ref), 2).astype(int)
+        if pieces.sum() - len(dts) > max_samples - len(self):
             pieces[:] = 1
         t = self.times
-        seg = np.repeat(np.arange(len(self.dts)), pieces)
-        frac = np.concatenate([np.arange(k) / k for k in pieces])
-        t_new = np.append(t[seg] + frac * self.dts[seg], t[-1])
-        keep = np.ones(len(t_new), dtype=bool)
+        seg, frac = split_intervals(pieces)
+        t_new = np.append(t[seg] + frac * dts[seg], t[-1])
         short = np.diff(t_new) < dt_ref - dt_hysteresis
-        drop = np.zeros_like(keep)
+        drop = np.zeros(len(t_new), dtype=bool)
         drop[1:-1] = short[:-1]
         drop[1:-1] &= ~np.concatenate([[False], drop[1:-2]])
         if len(t_new) - drop.sum() >= min_samples:
-            keep &= ~drop
-        t_new = t_new[keep]
-        poses = np.column_stack([np.interp(t_new, t, self.poses[:, i]) for i in range(3)])
+            t_new = t_new[~drop]
+        if len(t_new) == len(t) and (t_new == t).all() and (np.diff(t) > 0.0).all():
+            poses = self.poses.astype(float)  # np.interp at its own, increasing, times gives its samples
+        else:
+            poses = np.column_stack([np.interp(t_new, t, self.poses[:, i]) for i in range(3)])
         return Band(poses, np.diff(t_new))
 
     def first_twist(self) -> tuple[float, float]:

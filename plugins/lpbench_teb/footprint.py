@@ -76,7 +76,7 @@ def footprint_collides(footprint: Footprint, poses: FloatArray, points: FloatArr
     local_x = c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1]
     local_y = -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]
     v = footprint.vertices
-    edge = np.roll(v, -1, axis=0) - v
+    edge = _edges(v)
     cross = edge[:, 0] * (local_y[..., None] - v[:, 1]) - edge[:, 1] * (local_x[..., None] - v[:, 0])
     return (cross >= 0.0).all(axis=-1).any(axis=-1)
 
@@ -94,10 +94,15 @@ def footprint_touches_discs(
     local = np.stack([c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1],
                       -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]], axis=-1)
     v = footprint.vertices
-    edge = np.roll(v, -1, axis=0) - v
+    edge = _edges(v)
     offset = local[..., None, :] - v  # (K, P, E, 2)
     cross = edge[:, 0] * offset[..., 1] - edge[:, 1] * offset[..., 0]
     inside = (cross >= 0.0).all(axis=-1)
     along = np.clip(np.einsum("kped,ed->kpe", offset, edge) / np.einsum("ed,ed->e", edge, edge), 0.0, 1.0)
     gap = np.linalg.norm(offset - along[..., None] * edge, axis=-1).min(axis=-1)
     return (inside | (gap <= np.asarray(radii, dtype=float))).any(axis=-1)
+
+
+def _edges(vertices: FloatArray) -> FloatArray:
+    """The (K, 2) edge vectors of a polygon: from each vertex to the next (the last to the first)."""
+    return np.concatenate([vertices[1:], vertices[:1]]) - vertices

@@ -17,6 +17,8 @@ from lpbench_core.geometry import FloatArray, Pose2D
 
 FAR = 1.0e3
 """Offset (m) of the filler point of an unused obstacle slot from its pose."""
+_FILLER_OFFSET = np.array([FAR, 0.0])
+"""A filler point from its pose (m, ``map``): :data:`FAR` along x."""
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,7 @@ class ObstacleField:
         if self._tree is None:
             return self.points
         hits = self._tree.query_ball_point(np.atleast_2d(centre), radius)
-        return self.points[np.unique(np.concatenate([np.asarray(h, dtype=int) for h in hits]))]
+        return self.points[sorted(set().union(*hits))]
 
     def associate(self, poses: FloatArray, k: int, poses_affected: int) -> Association:
         """The ``k`` nearest points of each inner pose of a band (N, 3).
@@ -60,22 +62,18 @@ class ObstacleField:
         obstacle that another part of the band is already passing.
         """
         inner = poses[1:-1, :2]
-        filler = np.broadcast_to(inner[:, None, :] + [FAR, 0.0], (len(inner), k, 2)).copy()
+        slots = np.repeat((inner + _FILLER_OFFSET)[:, None, :], k, axis=1)  # every slot a filler to begin with
         if self._tree is None or len(inner) == 0:  # no points, or a band of start and goal alone
-            return Association(filler, 0)
+            return Association(slots, 0)
         candidates = min(len(self.points), 3 * k)
         dist, idx = self._tree.query(inner, k=candidates, distance_upper_bound=self.cutoff)
-        dist, idx = dist.reshape(len(inner), -1), idx.reshape(len(inner), -1)
-        found = np.isfinite(dist)
-        safe = np.where(found, idx, 0)
-        owner = np.argmin(np.linalg.norm(self.points[safe][:, :, None, :] - inner[None, None, :, :], axis=-1), axis=-1)
-        window = np.abs(owner - np.arange(len(inner))[:, None]) <= poses_affected // 2
-        valid = found & window
-        order = np.argsort(~valid, axis=1, kind="stable")[:, :k]
-        chosen = np.take_along_axis(valid, order, axis=1)
-        picked = self.points[np.take_along_axis(safe, order, axis=1)]
-        out = np.where(chosen[..., None], picked, filler[:, : order.shape[1]])
-        if out.shape[1] < k:
-            out = np.concatenate([out, filler[:, out.shape[1]:]], axis=1)
-        used = np.unique(np.take_along_axis(safe, order, axis=1)[chosen])
-        return Association(out, int(len(used)))
+        found = np.isfinite(dist).reshape(len(inner), -1)
+        safe = np.where(found, idx.reshape(len(inner), -1), 0)
+        gap = self.points[safe][:, :, None, :] - inner[None, None, :, :]  # each candidate to every inner pose
+        owner = np.argmin(np.sqrt(gap[..., 0] * gap[..., 0] + gap[..., 1] * gap[..., 1]), axis=-1)
+        valid = found & (np.abs(owner - np.arange(len(inner))[:, None]) <= poses_affected // 2)
+        slot = np.cumsum(valid, axis=1) - 1  # a valid candidate's slot: the valid ones before it in its row
+        rows, cols = np.nonzero(valid & (slot < k))  # the first k valid candidates of each row, nearest first
+        used = safe[rows, cols]
+        slots[rows, slot[rows, cols]] = self.points[used]
+        return Association(slots, len(set(used.tolist())))

@@ -49,7 +49,7 @@ from lpbench_core.observation import Observation
 from lpbench_core.people import TrackedPeople
 from lpbench_core.robot import RobotModel
 
-from .band import Band
+from .band import Band, split_intervals
 from .config import TebConfig
 from .footprint import footprint_collides, footprint_model, footprint_touches_discs
 from .obstacles import ObstacleField
@@ -84,6 +84,8 @@ class TebPlanner:
         self.config = config
         self.robot = robot
         self.limits = config.limits
+        self._footprint_radii = (robot.footprint.inscribed_radius, robot.footprint.circumscribed_radius)
+        """Inscribed and circumscribed radius (m) of the robot's footprint, for the feasibility check."""
         self.spec = ProblemSpec(
             limits=config.limits,
             weights=config.weights,
@@ -305,10 +307,11 @@ class TebPlanner:
         if solution.status == FAILED:
             return f"the band optimisation failed (IPOPT: {solution.message})"
         footprint = self.robot.footprint
+        inscribed, circumscribed = self._footprint_radii
         band = solution.band
         checked = np.column_stack([band.poses, band.times])[: 1 + int(self.config["feasibility_check_no_poses"])]
-        checked = _densified(checked, footprint.inscribed_radius)[1:]
-        nearby = sensed.near(checked[:, :2], footprint.circumscribed_radius)
+        checked = _densified(checked, inscribed)[1:]
+        nearby = sensed.near(checked[:, :2], circumscribed)
         if footprint_collides(footprint, checked[:, :3], nearby).any():
             return "the band's first poses collide with a sensed obstacle"
         if people is not None:
@@ -338,8 +341,6 @@ def _densified(poses: FloatArray, step: float) -> FloatArray:
     in between so consecutive ones are at most ``step`` (m) apart, as teb checks the footprint between band
     poses further apart than its inscribed radius."""
     gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
-    pieces = np.maximum(np.ceil(gaps / step), 1).astype(int)
-    seg = np.repeat(np.arange(len(gaps)), pieces)
-    frac = np.concatenate([np.arange(k) / k for k in pieces])
+    seg, frac = split_intervals(np.maximum(np.ceil(gaps / step), 1).astype(int))
     inner = poses[seg] + frac[:, None] * (poses[seg + 1] - poses[seg])
     return np.vstack([inner, poses[-1:]])

@@ -53,6 +53,7 @@ compromise. Per pose pair i -> i+1 with ``d = p_{i+1} - p_i``:
 from __future__ import annotations
 
 import functools
+import math
 import time
 from dataclasses import dataclass
 
@@ -175,7 +176,8 @@ class BandProblem:
             },
         }
         self._solver = ca.nlpsol(f"teb_{size}", "ipopt", nlp, options)
-        self._lbx = np.concatenate([np.full(3 * m, -np.inf), np.full(size - 1, DT_MIN)])
+        self._lbx = ca.DM(np.concatenate([np.full(3 * m, -np.inf), np.full(size - 1, DT_MIN)]))
+        """Lower bounds of the variables, converted for the solver once (converting takes tens of µs)."""
 
     def _motion_cost(self, x: ca.SX, y: ca.SX, th: ca.SX, dt: ca.SX, vel0: ca.SX, stop: ca.SX) -> ca.SX:
         lim, w, eps = self.spec.limits, self.spec.weights, self.spec.penalty_epsilon
@@ -260,14 +262,13 @@ class BandProblem:
         if len(band) != self.size:
             raise ValueError(f"band of {len(band)} poses given to the problem for {self.size}")
         m = self.size - 2
-        inner = band.poses[1:-1]
-        x0 = np.concatenate([inner[:, 0], inner[:, 1], inner[:, 2], band.dts])
+        x0 = np.concatenate([band.poses[1:-1].T.ravel(), band.dts])
         parts = [
             band.poses[0],
             band.poses[-1],
             velocity,
             [1.0 if stop_at_goal else 0.0],
-            np.concatenate([obstacles[:, :, 0], obstacles[:, :, 1]], axis=1).ravel(order="F"),
+            obstacles.transpose(2, 1, 0).ravel(),  # the (N-2, 2k) table [x of the k slots | y of them], by column
             via.ravel(order="F"),
             via_on,
         ]
@@ -282,9 +283,9 @@ class BandProblem:
         elapsed = time.perf_counter() - began
         stats = self._solver.stats()
         message = str(stats.get("return_status", "unknown"))
-        z = np.asarray(result["x"], dtype=float).ravel()
+        z = result["x"].full().ravel()
         cost = float(result["f"])
-        finite = bool(np.all(np.isfinite(z)) and np.isfinite(cost))
+        finite = math.isfinite(cost) and bool(np.isfinite(z).all())
         if message in _SOLVED_STATUSES and finite:
             status = SOLVED
         elif message in _EARLY_STATUSES and finite:

@@ -38,6 +38,8 @@ class Route:
         self._source = path
         self._path = path.resampled(SPACING) if len(path) > 1 else Path(np.array([[goal.x, goal.y, goal.yaw]]))
         self._arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self._path.xy, axis=0), axis=1))])
+        self._heading = np.unwrap(self._path.poses[:, 2])
+        """Headings (rad) of the resampled path, unwrapped along it."""
         self._overwrite = overwrite_orientation
         self._progress = 0
 
@@ -56,7 +58,7 @@ class Route:
         goal = self.goal if final else self._goal_at(end)
         stations = np.arange(s0 + spacing, self._arc[end] - spacing / 2.0, spacing)
         xy = np.column_stack([np.interp(stations, self._arc, self._path.xy[:, i]) for i in range(2)])
-        heading = np.interp(stations, self._arc, np.unwrap(self._path.poses[:, 2]))
+        heading = np.interp(stations, self._arc, self._heading)
         waypoints = np.vstack([np.column_stack([xy, heading]), [goal.x, goal.y, goal.yaw]])
         via = np.empty((0, 2))
         if via_sep > 0.0:
