@@ -109,11 +109,13 @@ def robot_velocity(yaw: FloatArray | float, vx: FloatArray | float) -> FloatArra
 def robot_caused(robot_xy: FloatArray, robot_v: FloatArray, person_xy: FloatArray,
                  person_v: FloatArray) -> NDArray[np.bool_]:
     """Whether the robot ran into each person rather than the person into the robot: with ``u`` the unit
-    vector from the robot's centre to the person's, the robot's velocity towards the person, ``robot_v . u``,
-    exceeds the person's towards the robot, ``-person_v . u``. Positions (m) and velocities (m/s) in ``map``,
-    arrays (..., 2) that broadcast against each other; a tie (both standing) is the person's."""
+    vector from the robot's centre to the person's, the robot moves towards the person, ``robot_v . u > 0``,
+    and faster than the person towards the robot, ``robot_v . u > -person_v . u``. Positions (m) and
+    velocities (m/s) in ``map``, arrays (..., 2) that broadcast against each other. A tie (both standing)
+    is the person's, and so is a contact while both move apart (one sliding along the other's side)."""
     offset = person_xy - robot_xy
     length = np.linalg.norm(offset, axis=-1, keepdims=True)
     towards = np.divide(offset, length, out=np.zeros(np.broadcast_shapes(offset.shape, length.shape)),
                         where=length > 0.0)
-    return np.sum(robot_v * towards, axis=-1) > -np.sum(person_v * towards, axis=-1)
+    robot_towards = np.sum(robot_v * towards, axis=-1)
+    return (robot_towards > 0.0) & (robot_towards > -np.sum(person_v * towards, axis=-1))

@@ -24,6 +24,10 @@ Each person i feels (``docs/worlds.md``, People, gives every value and its sourc
   ``curious_range``, leaves its route, walks up to ``curious_stop_gap`` from the footprint, stays there
   ``curious_dwell`` s (or until ``curious_max`` s have passed) and walks on, curious only once.
 
+Bodies: whatever its behaviour, nobody walks through the robot. A person the step took into the footprint
+is put back on its outline (a millimetre inside, so the contact counts) and keeps walking: an impassive
+person walks into the robot, stays against it pressing on and slides round it.
+
 "Sees" means: within the range, inside the field of view (HuNavSim's pi/2 + 0.17 rad either side of the
 heading; a person who has seen the robot keeps it in mind while it stays in range and in sight) and no
 obstacle outline crosses the line between them; it is checked every ``perception_period`` s.
@@ -55,6 +59,10 @@ from .people_walls import FAR, TINY, Walls, as_complex, convex_ccw, inverse_squa
 from .worlds import BEHAVIOURS
 
 REGULAR, IMPASSIVE, CURIOUS, SCARED = (BEHAVIOURS.index(b) for b in ("regular", "impassive", "curious", "scared"))
+
+BODY_DEPTH = 1.0e-3
+"""m a person held against the robot overlaps its footprint: a disc that only touched the outline would
+count as in contact or not by rounding, so its contact would flicker."""
 
 _WALKING, _APPROACHING, _SATISFIED = 0, 1, 2  # a curious person's state
 _UNSET = object()  # no robot outline written yet
@@ -330,9 +338,28 @@ class Crowd:
         if _ANY(speed > self._max_speed):
             v *= np.minimum(1.0, self._max_speed / (speed + TINY))
         z += v * dt
+        if robot is not None:
+            self._hold_off_robot(robot_gap, dt)
         self._since_choice += dt
         if self._since_choice * self._fastest > p.candidate_margin:
             self._choose_candidates()
+
+    def _hold_off_robot(self, gap: np.ndarray, dt: float) -> None:
+        """Nobody walks through the robot: whoever's disc the step took into the footprint (of those whose
+        surface was ``gap`` m from it, less than a step of ``dt`` s away) is moved back out along the normal
+        of its nearest edge to :data:`BODY_DEPTH` inside. Only the position is held: the velocity stays the
+        one the person walks with, so a person pressing on slides along the outline, and a contact it
+        began counts as its own (:func:`lpbench_core.people.robot_caused` compares velocities)."""
+        who = np.flatnonzero(gap < self._max_speed * dt)
+        if not len(who):
+            return
+        depth, normal = nearest_gaps(self._z[who], self._robot_starts[:, who], self._robot_edges[:, who],
+                                     self._c_inverse[:, who, -1], self._c_radii[who, -1])
+        inside = depth < -BODY_DEPTH
+        if not _ANY(inside):
+            return
+        who = who[inside]
+        self._z[who] += (-BODY_DEPTH - depth[inside]) * normal[inside]
 
     def _moussaid(self, e: np.ndarray, gap: np.ndarray, dv: np.ndarray) -> np.ndarray:
         """The force on i of partners in directions ``e`` (unit, complex) at surface distances ``gap`` (m,

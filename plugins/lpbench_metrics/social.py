@@ -162,8 +162,9 @@ class PeopleCollisions(TraceMetric):
     A contact begins where a person's ``contact`` flag turns on, per person, the first sample included
     (two people touched at once are two contacts). At that sample, with ``u`` the unit vector from the
     robot's centre to the person's, the robot caused it if its velocity towards the person, ``v_robot.u``,
-    exceeds the person's velocity towards the robot, ``-v_person.u``: the robot ran into the person, not
-    the person into a stopped or slower robot. The robot's velocity is ``vx`` along its heading; its
+    is positive and exceeds the person's velocity towards the robot, ``-v_person.u``: the robot ran into
+    the person, not the person into a stopped or slower robot (nor did either run into the other while
+    both moved apart, one sliding along the other's side). The robot's velocity is ``vx`` along its heading; its
     rotation does not count, so a footprint corner swung into a standing person counts as the person's.
     Lower is better.
     """

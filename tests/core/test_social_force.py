@@ -12,7 +12,7 @@ from lpbench_core.errors import UserError
 from lpbench_core.geometry import Footprint, Pose2D, Twist
 from lpbench_core.crowd import build_crowd, crowd_for
 from lpbench_core.people_walls import Walls
-from lpbench_core.social_force import Crowd, RobotState, SocialForceParams
+from lpbench_core.social_force import BODY_DEPTH, Crowd, RobotState, SocialForceParams
 from lpbench_core.worlds import PeopleGroup, SpeedDistribution, parse_world
 
 DT = 1.0 / 30.0  # s, the rate the simulator steps people at by default (people_rate)
@@ -74,13 +74,34 @@ def test_a_regular_person_steps_aside_for_a_stopped_robot(dt):
     assert crowd.finished[0]
 
 
-def test_an_impassive_person_walks_into_the_robot():
+def test_an_impassive_person_walks_into_the_robot_and_stays_against_it():
     robot = RobotState(10.0, 1.5, 0.0, footprint=FOOTPRINT)
     crowd = lone("impassive")
     track = walk(crowd, 25.0, robot)[:, 0]
-    assert gaps_to(robot, track, 0.3).min() < -0.5  # right through the footprint: it ignores the robot
-    assert np.abs(track[:, 1] - 1.5).max() < 1e-9
-    assert crowd.finished[0]
+    gaps = gaps_to(robot, track, 0.3)
+    assert gaps.min() == pytest.approx(-BODY_DEPTH, abs=1e-9)  # into the footprint's outline, not through it
+    assert gaps[-1] < 0.0 and not crowd.finished[0]  # still pressing on at the end: it ignores the robot
+    assert np.abs(track[:, 1] - 1.5).max() < 1e-9  # and never steps aside
+
+
+def test_an_impassive_person_off_the_robots_centre_line_slides_round_it():
+    robot = RobotState(10.0, 1.5, 0.0, footprint=FOOTPRINT)
+    crowd = lone("impassive", start=(2.0, 1.95), goal=(18.0, 1.95))  # its disc overlaps the robot's corner
+    track = walk(crowd, 25.0, robot)[:, 0]
+    gaps = gaps_to(robot, track, 0.3)
+    assert gaps.min() >= -BODY_DEPTH - 1e-9 and (gaps < 0.0).any()  # it touched the corner, no deeper
+    assert crowd.finished[0]  # and got past
+
+
+def test_nobody_walks_through_a_robot_driving_at_them():
+    def robot(t: float) -> RobotState:
+        return RobotState.at(Pose2D(16.0 - 0.8 * t, 1.5, math.pi), Twist(vx=0.8), FOOTPRINT)
+
+    crowd = lone("impassive")
+    track = walk(crowd, 20.0, robot)[:, 0]
+    gaps = np.array([gaps_to(robot(k * DT), track[k:k + 1], 0.3)[0] for k in range(len(track))])
+    assert gaps.min() >= -BODY_DEPTH - 1e-9  # pushed back by it: never inside the footprint
+    assert track[-1, 0] < 2.0  # all the way back past its start, in front of the robot
 
 
 def test_a_scared_person_keeps_a_wider_berth_than_a_regular_one():

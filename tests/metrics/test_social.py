@@ -124,6 +124,7 @@ class TestPeopleCollisions:
         (0.5, -1.0, 0.0),  # head-on, the person faster
         (1.0, 0.5, 1.0),   # the robot catching up with a person walking away from it
         (-0.5, -1.0, 0.0),  # the person catching up with the robot backing away
+        (-0.2, 0.5, 0.0),  # both moving apart (one sliding past the other's side): the robot ran into nobody
     ])
     def test_whoever_moves_towards_the_other_faster(self, robot_vx, person_vx, robot_caused):
         # Touching from the first sample, the person 0.7 m ahead of the robot along +x.

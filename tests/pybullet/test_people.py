@@ -1,6 +1,6 @@
 """People in the pybullet world: the lasers see them, ground truth measures them from the footprint, the
 same seed walks them the same way, and the runner ends a trial when the robot runs into one but not when
-one walks into a standing robot."""
+one walks into a standing robot (and stays against it, not passing through)."""
 
 from __future__ import annotations
 
@@ -100,10 +100,13 @@ def test_a_person_walking_into_a_standing_robot_is_recorded_and_ends_nothing(sim
     walker = {**standing(3.0), "waypoints": [[-3.0, 0.0]], "speed": {"mean": 1.0, "std": 0.0}}
     sim = simulate(people_world(walker), variant="people", **QUIET)
     trial = loop(sim, robot)
-    touched = []
-    for _ in range(120):  # 6 s: 3 m at 1 m/s, through the robot (the physics does not push them apart)
-        touched.append(bool(trial.step_cycle().people.contact[0]))
-    assert any(touched) and not touched[0]
+    touched, x = [], []
+    for _ in range(120):  # 6 s: 3 m at 1 m/s would take it through the robot; it stops against it instead
+        gt = trial.step_cycle()
+        touched.append(bool(gt.people.contact[0]))
+        x.append(gt.people.xy[0, 0] - gt.pose.x)
+    assert touched[-1] and not touched[0]  # it walked into the robot and stays there, pressing on
+    assert min(x) > FRONT + 0.25 - 0.002, min(x)  # its disc never more than the millimetre of contact inside
     trace_people = trial.recorder.freeze(start=Pose2D(0, 0), goal=Pose2D(10, 0), outcome=None, t_goal_received=0.0,
                                          t_end=sim.time, wall_time_s=0.0).people
     assert trace_people.contact[:, 0].any() and len(trace_people.t) == 120 * 4
