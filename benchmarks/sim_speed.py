@@ -11,7 +11,7 @@ reached.
 The same trial calls are then timed with 20 people walking the corridor and the rooms' doors by the
 social force model (a variant made here from the office's own), and their share of a trial's wall time is
 the extra cost per control period over the wall time of a DWB trial's control period (``--cycle-ms``, by
-default the 7.1 ms of ``benchmarks/trial_profile.py``'s office trial: 6.9 s over 973 cycles).
+default the 5.8 ms of ``benchmarks/trial_profile.py``'s office trial: 5.66 s over 973 cycles).
 """
 
 from __future__ import annotations
@@ -103,7 +103,7 @@ def with_people(path: Path) -> WorldInstance:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--cycle-ms", type=float, default=7.1, help="wall ms of a DWB trial's control period")
+    parser.add_argument("--cycle-ms", type=float, default=5.8, help="wall ms of a DWB trial's control period")
     args = parser.parse_args()
     path = Path(str(resources.files("lpbench_worlds") / "office.yaml"))
     world = load_world(path)
