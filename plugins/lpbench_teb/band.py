@@ -89,7 +89,8 @@ class Band:
         """teb's automatic resizing: intervals longer than ``dt_ref + dt_hysteresis`` are split into pieces of
         about ``dt_ref`` (new poses interpolated in time), and the pose after an interval shorter than
         ``dt_ref - dt_hysteresis`` is removed (merging it with the next), keeping the band within
-        ``[min_samples, max_samples]`` poses. Start and goal are never removed."""
+        ``[min_samples, max_samples]`` poses; a band of fewer poses gets ``min_samples`` evenly spaced in
+        time. Start and goal are never removed."""
         dts = self.dts
         long = dts > dt_ref + dt_hysteresis
         pieces = np.ones(len(dts), dtype=int)
@@ -106,6 +107,8 @@ class Band:
         drop[1:-1] &= ~np.concatenate([[False], drop[1:-2]])
         if len(t_new) - drop.sum() >= min_samples:
             t_new = t_new[~drop]
+        if len(t_new) < min_samples:  # start and goal alone (a short band): poses evenly in time between them
+            t_new = np.linspace(t[0], t[-1], min_samples)
         if len(t_new) == len(t) and (t_new == t).all() and (np.diff(t) > 0.0).all():
             poses = self.poses.astype(float)  # np.interp at its own, increasing, times gives its samples
         else:

@@ -111,6 +111,17 @@ def test_a_car_like_band_turns_no_tighter_than_the_minimum_radius(robot):
     assert turning_radii(car.band).min() >= 0.95 * RADIUS
 
 
+def test_a_band_of_start_and_goal_alone_is_resized_to_the_fewest_poses_a_problem_takes(robot):
+    """Found in a warehouse crowd trial: a short band of its two fixed poses stayed two poses, and building
+    its problem raised."""
+    short = Band(np.array([[0.0, 0.0, 0.0], [0.2, 0.0, 0.1]]), np.array([0.2]))
+    resized = short.resized(dt_ref=0.3, dt_hysteresis=0.1, min_samples=3, max_samples=20)
+    assert len(resized) == 3
+    assert np.array_equal(resized.poses[[0, -1]], short.poses) and resized.dts == pytest.approx([0.1, 0.1])
+    assert resized.poses[1] == pytest.approx([0.1, 0.0, 0.05])
+    band_problem(spec_of(robot), len(resized))  # builds
+
+
 def test_a_band_of_start_and_goal_alone_associates_no_obstacle():
     """A band shrunk to its two fixed poses has no inner pose to pull: no points, and no fault."""
     from lpbench_core.geometry import Pose2D
