@@ -3,7 +3,7 @@ close the robot came, at every ground-truth sample.
 
 Positions and velocities are in ``map`` (m, m/s). ``distance`` is from the robot's footprint to the
 person's disc (m; 0 while they touch), ``contact`` whether the simulator's contact test found the robot
-touching that person. Persons keep their order (``names``) throughout a trial.
+touching that person (:func:`touching`: from a distance of 0 until it opens to :data:`CONTACT_RELEASE`). Persons keep their order (``names``) throughout a trial.
 """
 
 from __future__ import annotations
@@ -15,6 +15,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .geometry import FloatArray
+
+CONTACT_RELEASE = 0.05
+"""m the gap between the footprint and a person's disc must open to before their contact ends. A person
+pressing on the robot is kept out of the footprint only at the crowd's steps (30 Hz by default), and
+in between the robot may draw a few centimetres away (3.3 cm at 1 m/s): without this margin such a
+contact would end and begin again at every step, and one push would count as dozens of contacts."""
+
+
+def touching(distance: FloatArray, before: NDArray[np.bool_] | None) -> NDArray[np.bool_]:
+    """(P,) whether the robot touches each person, from the (P,) ``distance`` (m) of each disc from the
+    footprint and whom it touched at the sample ``before`` (``None`` at the first): a contact begins at
+    a distance of 0 and lasts until the distance reaches :data:`CONTACT_RELEASE`."""
+    now = distance <= 0.0
+    if before is not None:
+        now |= before & (distance < CONTACT_RELEASE)
+    return now
 
 
 @dataclass(frozen=True)

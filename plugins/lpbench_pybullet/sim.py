@@ -18,7 +18,8 @@ What the robot observes (see :class:`~lpbench_pybullet.params.SimulatorParams` f
 A variant with ``people`` walks them by the social force model (:mod:`lpbench_core.social_force`), stepped
 ``people_rate`` times a second with the robot's true pose and velocity; the lasers see them as
 cylinders (:mod:`~lpbench_pybullet.people_bodies`). Ground truth gives each person's state, the distance
-from the footprint to the person's disc, and contact where that distance is 0.
+from the footprint to the person's disc, and contact from where that distance is 0 until it opens to
+:data:`~lpbench_core.people.CONTACT_RELEASE`.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from lpbench_core.crowd import crowd_for
 from lpbench_core.geometry import FloatArray, Pose2D, Twist, wrap_angle
 from lpbench_core.maps import KnownMap
 from lpbench_core.observation import GroundTruth, Observation
-from lpbench_core.people import PeopleState
+from lpbench_core.people import PeopleState, touching
 from lpbench_core.robot import RobotModel, transform
 from lpbench_core.social_force import Crowd, RobotState
 from lpbench_core.worlds import WorldInstance
@@ -117,6 +118,7 @@ class PybulletSimulator:
         """The variant's crowd, drawn from the trial ``seed`` clear of the robot's start, and its bodies in the
         lasers' world (none without people)."""
         self.crowd: Crowd | None = None
+        self._touching: np.ndarray | None = None  # whom the footprint touched at the last ground truth
         if not self.world.people:
             return
         self._people_every = round(self.params.physics_rate / self.params.people_rate)
@@ -202,11 +204,13 @@ class PybulletSimulator:
         )
 
     def _people_state(self, pose: Pose2D) -> PeopleState:
-        """Every person now, with the distance (m) from the footprint at ``pose`` to its disc; contact at 0."""
+        """Every person now, with the distance (m) from the footprint at ``pose`` to its disc, and contact
+        (:func:`~lpbench_core.people.touching`: from 0 until the gap opens to a few centimetres)."""
         crowd = self.crowd
         assert crowd is not None
         distance = self._footprint.to_circles(pose, crowd.positions, crowd.radius)
-        return PeopleState(crowd.ids, crowd.radius, crowd.positions, crowd.velocities, distance, distance <= 0.0)
+        self._touching = touching(distance, self._touching)
+        return PeopleState(crowd.ids, crowd.radius, crowd.positions, crowd.velocities, distance, self._touching)
 
     # -- extras ----------------------------------------------------------------------------------------
 

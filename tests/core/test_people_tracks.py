@@ -9,7 +9,7 @@ from lpbench_core import results
 from lpbench_core.geometry import Pose2D, Twist
 from lpbench_core.observation import GroundTruth
 from lpbench_core.outcome import Outcome, TrialOutcome
-from lpbench_core.people import PeopleState
+from lpbench_core.people import CONTACT_RELEASE, PeopleState, touching
 from lpbench_core.results import ResultsStore, TrialRecord
 from lpbench_core.scenario import ComponentConfig, Scenario
 from lpbench_core.trace import Trace, TraceRecorder
@@ -68,3 +68,13 @@ def test_the_store_keeps_people_in_float32_and_contacts_exactly(tmp_path):
         np.testing.assert_allclose(getattr(back.people, name), getattr(trace.people, name), atol=1e-6)
     assert back.people.contact.dtype == bool
     assert len(bare.people) == 0 and "people" not in bare.meta
+
+
+def test_a_contact_lasts_until_the_gap_opens_to_the_release_distance():
+    gaps = [0.02, 0.0, 0.01, 0.03, CONTACT_RELEASE, 0.0, 0.2]
+    flags, before = [], None
+    for gap in gaps:
+        before = touching(np.array([gap]), before)
+        flags.append(bool(before[0]))
+    # not yet touching, touching, still touching within the release distance, released, touching again
+    assert flags == [False, True, True, True, False, True, False]
