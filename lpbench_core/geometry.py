@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -140,7 +141,8 @@ class Path:
 
 @dataclass(frozen=True)
 class Footprint:
-    """The robot's outline as a convex polygon in ``base_link``: (K, 2) vertices (m), counter-clockwise."""
+    """The robot's outline as a convex polygon in ``base_link``: (K, 2) vertices (m), counter-clockwise.
+    Its radii are computed once: planners read them every cycle."""
 
     vertices: FloatArray
 
@@ -155,12 +157,12 @@ class Footprint:
         hx, hy = length / 2.0, width / 2.0
         return cls(np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]]))
 
-    @property
+    @cached_property
     def circumscribed_radius(self) -> float:
         """Largest distance (m) from the ``base_link`` origin to a vertex."""
         return float(np.linalg.norm(self.vertices, axis=1).max())
 
-    @property
+    @cached_property
     def inscribed_radius(self) -> float:
         """Smallest distance (m) from the ``base_link`` origin to an edge."""
         v, w = self.vertices, np.roll(self.vertices, -1, axis=0)

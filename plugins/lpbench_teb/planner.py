@@ -84,8 +84,6 @@ class TebPlanner:
         self.config = config
         self.robot = robot
         self.limits = config.limits
-        self._footprint_radii = (robot.footprint.inscribed_radius, robot.footprint.circumscribed_radius)
-        """Inscribed and circumscribed radius (m) of the robot's footprint, for the feasibility check."""
         self.spec = ProblemSpec(
             limits=config.limits,
             weights=config.weights,
@@ -307,11 +305,10 @@ class TebPlanner:
         if solution.status == FAILED:
             return f"the band optimisation failed (IPOPT: {solution.message})"
         footprint = self.robot.footprint
-        inscribed, circumscribed = self._footprint_radii
         band = solution.band
         checked = np.column_stack([band.poses, band.times])[: 1 + int(self.config["feasibility_check_no_poses"])]
-        checked = _densified(checked, inscribed)[1:]
-        nearby = sensed.near(checked[:, :2], circumscribed)
+        checked = _densified(checked, footprint.inscribed_radius)[1:]
+        nearby = sensed.near(checked[:, :2], footprint.circumscribed_radius)
         if footprint_collides(footprint, checked[:, :3], nearby).any():
             return "the band's first poses collide with a sensed obstacle"
         if people is not None:
