@@ -3,7 +3,8 @@ close the robot came, at every ground-truth sample.
 
 Positions and velocities are in ``map`` (m, m/s). ``distance`` is from the robot's footprint to the
 person's disc (m; 0 while they touch), ``contact`` whether the simulator's contact test found the robot
-touching that person (:func:`touching`: from a distance of 0 until it opens to :data:`CONTACT_RELEASE`). Persons keep their order (``names``) throughout a trial.
+touching that person (:func:`touching`: from a distance of 0 until it opens to :data:`CONTACT_RELEASE`).
+Persons keep their order (``names``) throughout a trial.
 """
 
 from __future__ import annotations

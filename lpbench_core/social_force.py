@@ -61,8 +61,8 @@ from .worlds import BEHAVIOURS
 REGULAR, IMPASSIVE, CURIOUS, SCARED = (BEHAVIOURS.index(b) for b in ("regular", "impassive", "curious", "scared"))
 
 BODY_DEPTH = 1.0e-3
-"""m a person held against the robot overlaps its footprint: a disc that only touched the outline would
-count as in contact or not by rounding, so its contact would flicker."""
+"""m a person held against the robot overlaps its footprint, so that the contact registers: a disc put
+exactly on the outline may measure a hair outside it by rounding."""
 
 _WALKING, _APPROACHING, _SATISFIED = 0, 1, 2  # a curious person's state
 _UNSET = object()  # no robot outline written yet
