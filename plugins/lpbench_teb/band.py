@@ -98,9 +98,10 @@ class Band:
             pieces[long] = np.maximum(np.round(dts[long] / dt_ref), 2).astype(int)
         if pieces.sum() - len(dts) > max_samples - len(self):
             pieces[:] = 1
-        t = self.times
-        seg, frac = split_intervals(pieces)
-        t_new = np.append(t[seg] + frac * dts[seg], t[-1])
+        t = t_new = self.times
+        if (pieces > 1).any():
+            seg, frac = split_intervals(pieces)
+            t_new = np.append(t[seg] + frac * dts[seg], t[-1])
         short = np.diff(t_new) < dt_ref - dt_hysteresis
         drop = np.zeros(len(t_new), dtype=bool)
         drop[1:-1] = short[:-1]

@@ -8,7 +8,9 @@ point far away (which costs nothing).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -19,6 +21,8 @@ FAR = 1.0e3
 """Offset (m) of the filler point of an unused obstacle slot from its pose."""
 _FILLER_OFFSET = np.array([FAR, 0.0])
 """A filler point from its pose (m, ``map``): :data:`FAR` along x."""
+BOX_SLACK = 1e-6
+"""Margin (m) of the box :meth:`ObstacleField.near` first selects points in, beyond the radius."""
 
 
 @dataclass(frozen=True)
@@ -39,20 +43,35 @@ class ObstacleField:
 
     def __init__(self, points: FloatArray, robot: Pose2D, behind_dist: float, cutoff: float) -> None:
         points = np.asarray(points, dtype=float).reshape(-1, 2)
-        ahead = (points - [robot.x, robot.y]) @ np.array([np.cos(robot.yaw), np.sin(robot.yaw)])
-        self.points = points[ahead >= -behind_dist]
+        if math.isfinite(behind_dist):
+            ahead = (points - [robot.x, robot.y]) @ np.array([np.cos(robot.yaw), np.sin(robot.yaw)])
+            points = points[ahead >= -behind_dist]
+        self.points = points
         self.cutoff = cutoff
-        self._tree = cKDTree(self.points) if len(self.points) else None
 
     def __len__(self) -> int:
         return len(self.points)
 
+    @cached_property
+    def _tree(self) -> cKDTree | None:
+        """The k-d tree of the points, built on the first association (a field only checked with
+        :meth:`near` never needs one)."""
+        return cKDTree(self.points) if len(self.points) else None
+
     def near(self, centre: FloatArray, radius: float) -> FloatArray:
-        """Points within ``radius`` (m) of any of the (K, 2) ``centre`` positions."""
-        if self._tree is None:
-            return self.points
-        hits = self._tree.query_ball_point(np.atleast_2d(centre), radius)
-        return self.points[sorted(set().union(*hits))]
+        """Points within ``radius`` (m) of any of the (K, 2) ``centre`` positions, in their order.
+
+        For the few poses a band's check takes this is quicker than building a tree: the points in the
+        box around the centres (:data:`BOX_SLACK` wider, so rounding cannot leave one out) are measured
+        against every centre, comparing the squared distance with ``radius²`` as a k-d tree does."""
+        centre = np.atleast_2d(centre)
+        points = self.points
+        if len(centre) == 0:
+            return points[:0]
+        reach = radius + BOX_SLACK
+        points = points[((points >= centre.min(axis=0) - reach) & (points <= centre.max(axis=0) + reach)).all(axis=1)]
+        gap = points[:, None, :] - centre[None, :, :]
+        return points[(gap[..., 0] * gap[..., 0] + gap[..., 1] * gap[..., 1] <= radius * radius).any(axis=1)]
 
     def associate(self, poses: FloatArray, k: int, poses_affected: int) -> Association:
         """The ``k`` nearest points of each inner pose of a band (N, 3).
