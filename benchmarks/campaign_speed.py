@@ -4,7 +4,9 @@ Prints ``name: value unit`` lines:
 
 - per worker count (1 and 2, or those of ``--workers``) on the campaign: wall time (with ``--runs`` over
   2, the median, min and max), trials per minute, failed trials, and the CPU time (user + system) of the
-  trial processes per trial; then the speed-up from 1 to 2 workers when both ran;
+  trial processes per trial; then the speed-up from 1 to 2 workers when both ran (the medians' ratio,
+  and with several runs the lowest and highest ratio of one turn's runs). With several runs the worker
+  counts take turns (1, 2, 1, 2, ...), so the machine's slow spells fall on each of them;
 - per local planner: ``overhead_outside_loop``, a trial's wall time from handing its job to the
   executor to having its result, less its closed loop. The trial is the planner's first of the
   campaign cut to a single control cycle (``timeout`` of half a control period), less its global
@@ -93,25 +95,30 @@ def main() -> None:
     registry = registry_for((), campaign_world_folders(args.campaign))
     campaign = load_campaign(args.campaign, registry)
 
-    walls = {}
     counts = args.workers or [1, 2]
+    runs: dict[int, list[tuple[float, float, int, int]]] = {workers: [] for workers in counts}
+    for k in range(args.runs):  # the counts take turns, so a slow spell of the machine falls on each of them
+        for workers in counts:
+            last = workers == counts[-1] and k == args.runs - 1
+            runs[workers].append(timed_run(campaign, registry, workers, args.out if last else None))
+    walls = {}
     for workers in counts:
-        last = workers == counts[-1]
-        runs = [timed_run(campaign, registry, workers, args.out if last and k == args.runs - 1 else None)
-                for k in range(args.runs)]
-        wall = statistics.median(r[0] for r in runs)
-        walls[workers] = wall
+        wall = walls[workers] = statistics.median(r[0] for r in runs[workers])
         name = f"campaign.workers_{workers}"
         print(f"{name}.wall_time{'_median' if args.runs > 1 else ''}: {wall:.1f} s")
         if args.runs > 1:
-            print(f"{name}.wall_time_min: {min(r[0] for r in runs):.1f} s")
-            print(f"{name}.wall_time_max: {max(r[0] for r in runs):.1f} s")
-        ran = sum(r[2] for r in runs)
-        print(f"{name}.trials_per_minute: {60.0 * ran / sum(r[0] for r in runs):.2f} trials/min")
-        print(f"{name}.cpu_time_per_trial: {sum(r[1] for r in runs) / ran:.2f} s")
-        print(f"{name}.failed: {max(r[3] for r in runs)} trials")
+            print(f"{name}.wall_time_min: {min(r[0] for r in runs[workers]):.1f} s")
+            print(f"{name}.wall_time_max: {max(r[0] for r in runs[workers]):.1f} s")
+        ran = sum(r[2] for r in runs[workers])
+        print(f"{name}.trials_per_minute: {60.0 * ran / sum(r[0] for r in runs[workers]):.2f} trials/min")
+        print(f"{name}.cpu_time_per_trial: {sum(r[1] for r in runs[workers]) / ran:.2f} s")
+        print(f"{name}.failed: {max(r[3] for r in runs[workers])} trials")
     if {1, 2} <= walls.keys():
         print(f"campaign.speedup_1_to_2: {walls[1] / walls[2]:.2f} x")
+        if args.runs > 1:
+            turns = [one[0] / two[0] for one, two in zip(runs[1], runs[2])]
+            print(f"campaign.speedup_1_to_2_per_turn_min: {min(turns):.2f} x")
+            print(f"campaign.speedup_1_to_2_per_turn_max: {max(turns):.2f} x")
     if args.no_overhead:
         return
 
