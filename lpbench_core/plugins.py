@@ -54,7 +54,10 @@ class Plugins:
     disabled: tuple[str, ...] = ()
 
     def register(self, plugin: object, info: PluginInfo) -> None:
-        """Register ``plugin``; one whose hooks do not match a hookspec is skipped as a failure."""
+        """Register ``plugin``; one that is registered already (an installed plugin also given as a module)
+        counts once, and one whose hooks do not match a hookspec is skipped as a failure."""
+        if self.manager.is_registered(plugin):
+            return
         self.manager.register(plugin, name=info.name)
         try:
             self.manager.check_pending()

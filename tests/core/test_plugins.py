@@ -11,6 +11,7 @@ import pytest
 
 from lpbench_core.errors import DuplicateComponentError, UnknownComponentError
 from lpbench_core.registry import Registry
+from lpbench_core.worker import registry_for
 
 from .fakes import FAKE
 
@@ -111,6 +112,15 @@ def test_disabled_plugins_and_autoload(site, monkeypatch):
     registry = Registry.load([FAKE])
     assert registry.names("local_planner") == ["gotogoal"]
     assert registry.failures == []
+
+
+def test_an_installed_plugin_also_given_as_a_module_counts_once(site):
+    """``--plugin thirdparty_creep`` beside the entry point that loads the same module."""
+    install_distribution(site, "lpbench-creep", "thirdparty_creep", PLUGIN_SOURCE.format(name="creep"))
+    registry = registry_for(("thirdparty_creep",))
+    assert registry.names("local_planner") == ["creep"]
+    assert registry.failures == []
+    assert registry.entries("local_planner")[0].plugin.distribution == "lpbench-creep"
 
 
 def test_a_hook_that_raises_is_reported(site):
