@@ -3,8 +3,9 @@
 The cluster is a ``dask scheduler`` and two ``dask worker`` processes of one single-threaded worker each
 (``tests/core/test_dask_cluster.py``'s :class:`LocalhostCluster`), started before the clock starts and
 reached with ``--scheduler``'s executor; the pool is ``--workers 2``'s. Each run starts with no trial
-process (the cluster's workers are restarted before each), and is timed from handing the executor the
-campaign's trials to having stored the last one.
+process (the cluster's workers are restarted before each, and then import lpbench's task module, which
+the pool's parent process holds already), and is timed from handing the executor the campaign's trials
+to having stored the last one.
 
 Prints ``name: value unit`` lines: the campaign's trials; per run, the wall time and the trials that did
 not succeed; the ratio of the cluster's wall time to the pool's (of the medians with ``--repeat``); and
@@ -51,9 +52,12 @@ def timed_run(campaign: Campaign, registry: Registry, executor: Executor, out: P
 
 
 def fresh_dask_executor(address: str) -> DaskExecutor:
-    """An executor on the cluster at ``address``, its workers restarted: no trial process of an earlier run."""
+    """An executor on the cluster at ``address``, its workers restarted (no trial process of an earlier run)
+    and holding the module of lpbench's task, as a cluster's workers do after their first campaign, and as
+    the local pool's parent process does from the start (importing it takes a worker about a second)."""
     executor = DaskExecutor(address)
     executor.client.restart()
+    executor.client.run(exec, "import lpbench_core.executor")
     return executor
 
 
