@@ -102,17 +102,17 @@ def main() -> None:
             last = workers == counts[-1] and k == args.runs - 1
             runs[workers].append(timed_run(campaign, registry, workers, args.out if last else None))
     walls = {}
-    for workers in counts:
-        wall = walls[workers] = statistics.median(r[0] for r in runs[workers])
+    for workers, done in runs.items():
+        wall = walls[workers] = statistics.median(r[0] for r in done)
         name = f"campaign.workers_{workers}"
         print(f"{name}.wall_time{'_median' if args.runs > 1 else ''}: {wall:.1f} s")
         if args.runs > 1:
-            print(f"{name}.wall_time_min: {min(r[0] for r in runs[workers]):.1f} s")
-            print(f"{name}.wall_time_max: {max(r[0] for r in runs[workers]):.1f} s")
-        ran = sum(r[2] for r in runs[workers])
-        print(f"{name}.trials_per_minute: {60.0 * ran / sum(r[0] for r in runs[workers]):.2f} trials/min")
-        print(f"{name}.cpu_time_per_trial: {sum(r[1] for r in runs[workers]) / ran:.2f} s")
-        print(f"{name}.failed: {max(r[3] for r in runs[workers])} trials")
+            print(f"{name}.wall_time_min: {min(r[0] for r in done):.1f} s")
+            print(f"{name}.wall_time_max: {max(r[0] for r in done):.1f} s")
+        ran = sum(r[2] for r in done)
+        print(f"{name}.trials_per_minute: {60.0 * ran / sum(r[0] for r in done):.2f} trials/min")
+        print(f"{name}.cpu_time_per_trial: {sum(r[1] for r in done) / ran:.2f} s")
+        print(f"{name}.failed: {max(r[3] for r in done)} trials")
     if {1, 2} <= walls.keys():
         print(f"campaign.speedup_1_to_2: {walls[1] / walls[2]:.2f} x")
         if args.runs > 1:
