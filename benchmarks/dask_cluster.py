@@ -7,8 +7,10 @@ process (the cluster's workers are restarted before each, and then import lpbenc
 the pool's parent process holds already), and is timed from handing the executor the campaign's trials
 to having stored the last one.
 
-Prints ``name: value unit`` lines: the campaign's trials; per run, the wall time and the trials that did
-not succeed; the ratio of the cluster's wall time to the pool's (of the medians with ``--repeat``); and
+Prints ``name: value unit`` lines: the campaign's trials; per run, the wall time, the trials that did
+not succeed and the workers' utilisation (the trials' own wall times summed, over the workers times the
+run's wall time: below 1 by what the workers spent idle or between trials, which tells a slower scheduler
+from slower trials); the ratio of the cluster's wall time to the pool's (of the medians with ``--repeat``); and
 whether the two stored the same trials with the same values (the wall-clock ones aside).
 
 Usage: ``python benchmarks/dask_cluster.py [CAMPAIGN.yaml] [--repeat N]`` (default: DWB on the warehouse's
@@ -19,6 +21,8 @@ its load.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sqlite3
 import statistics
 import sys
 import tempfile
@@ -40,15 +44,19 @@ LIMIT_S = 900.0
 DEFAULT_CAMPAIGN = {**REAL_CAMPAIGN, "name": "dask-cluster-benchmark", "trials": 8}
 
 
-def timed_run(campaign: Campaign, registry: Registry, executor: Executor, out: Path) -> tuple[float, int]:
-    """Wall time (s) and failed trials of ``campaign`` on ``executor``, stored in ``out``; closes it."""
+def timed_run(campaign: Campaign, registry: Registry, executor: Executor, out: Path) -> tuple[float, int, float]:
+    """Wall time (s), failed trials and the summed wall time (s) of the trials themselves, of ``campaign``
+    on ``executor``, stored in ``out``; closes ``executor``."""
     with ResultsStore(out) as store:
         started = time.perf_counter()
         try:
             run = run_campaign(campaign, registry, store, executor, limit_s=LIMIT_S)
         finally:
             executor.close()
-        return time.perf_counter() - started, run.failed
+        wall = time.perf_counter() - started
+    with contextlib.closing(sqlite3.connect(f"file:{out / 'results.db'}?mode=ro", uri=True)) as conn:
+        (trials_wall,) = conn.execute("SELECT SUM(wall_time_s) FROM trials").fetchone()
+    return wall, run.failed, trials_wall
 
 
 def fresh_dask_executor(address: str) -> DaskExecutor:
@@ -78,10 +86,11 @@ def main() -> None:
             for k in range(args.repeat):
                 for name in ("local", "dask"):
                     executor = LocalExecutor(WORKERS) if name == "local" else fresh_dask_executor(cluster.address)
-                    wall, failed = timed_run(campaign, registry, executor, folder / f"{name}-{k}")
+                    wall, failed, trials_wall = timed_run(campaign, registry, executor, folder / f"{name}-{k}")
                     walls[name].append(wall)
                     print(f"{name}_{WORKERS}_workers.run_{k}.wall_time: {wall:.1f} s")
                     print(f"{name}_{WORKERS}_workers.run_{k}.failed: {failed} trials")
+                    print(f"{name}_{WORKERS}_workers.run_{k}.utilisation: {trials_wall / (WORKERS * wall):.3f}")
                 stored = [stored_trials(folder / f"{name}-{k}/results.db") for name in ("local", "dask")]
                 identical &= stored[0] == stored[1]
     local, dask = statistics.median(walls["local"]), statistics.median(walls["dask"])
