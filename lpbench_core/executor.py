@@ -139,11 +139,19 @@ class DaskExecutor:
             self._cluster.close()
 
 
+NANNY_MEMORY_SETTINGS = ("MALLOC_TRIM_THRESHOLD_",)
+"""What a Dask nanny sets in its worker's environment (``distributed.nanny.pre-spawn-environ``, 64 KiB)
+so that the worker hands freed memory back to the system at once. A trial process that inherited it
+would hand back and fault in again the memory its physics steps and solves free: on 2 cores, two such
+trials at once each ran 25-40 % slower (``benchmarks/dask_cluster.py``'s campaign on the local pool with
+and without it set). A Dask worker's trial processes start with glibc's default instead."""
+
+
 @functools.cache
 def dask_worker_pool() -> WorkerPool:
-    """The trial processes of this (Dask worker) process. They end when it does: their stdin closes, or
-    they see their parent gone."""
-    return WorkerPool()
+    """The trial processes of this (Dask worker) process, without :data:`NANNY_MEMORY_SETTINGS`. They end
+    when it does: their stdin closes, or they see their parent gone."""
+    return WorkerPool(unset=NANNY_MEMORY_SETTINGS)
 
 
 def run_on_dask_worker(job: TrialJob, limit_s: float) -> TrialResult | Lost:

@@ -49,10 +49,12 @@ class Lost:
 
 
 class TrialProcess:
-    """One long-lived trial process, started on the first job and again after a trial that cost it.
-    :meth:`run` is called by one thread at a time; :meth:`close` may be called from any thread."""
+    """One long-lived trial process, started on the first job and again after a trial that cost it, with
+    this process's environment less the variables named in ``unset``. :meth:`run` is called by one thread
+    at a time; :meth:`close` may be called from any thread."""
 
-    def __init__(self) -> None:
+    def __init__(self, unset: tuple[str, ...] = ()) -> None:
+        self._unset = unset
         self._lock = threading.Lock()
         self._proc: subprocess.Popen[bytes] | None = None
         self._busy = False
@@ -69,7 +71,7 @@ class TrialProcess:
             if self._closed:
                 return Lost("the executor was closed before the trial started", 0.0)
             if self._proc is None:
-                self._proc = _spawn()
+                self._proc = _spawn(self._unset)
             proc, self._busy = self._proc, True
         try:
             return self._exchange(proc, frame(job), started, started + limit_s, limit_s)
@@ -168,9 +170,11 @@ def _whole(reply: bytearray) -> bool:
     return len(reply) >= FRAME_HEADER.size and len(reply) >= FRAME_HEADER.size + FRAME_HEADER.unpack_from(reply)[0]
 
 
-def _spawn() -> subprocess.Popen[bytes]:
-    """A new trial process, its pipes non-blocking on this side."""
+def _spawn(unset: tuple[str, ...]) -> subprocess.Popen[bytes]:
+    """A new trial process without the environment variables ``unset``, its pipes non-blocking on this side."""
     env = {**{name: "1" for name in ONE_THREAD}, **os.environ}
+    for name in unset:
+        env.pop(name, None)
     proc = subprocess.Popen([sys.executable, "-m", "lpbench_core.worker", str(os.getpid())],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
     for pipe in (proc.stdin, proc.stdout, proc.stderr):
@@ -181,9 +185,11 @@ def _spawn() -> subprocess.Popen[bytes]:
 
 class WorkerPool:
     """Trial processes shared by the threads that run jobs: a job takes the idle process used last (the
-    warmest) or, when none is idle, a new one, so there are as many processes as jobs ever ran at once."""
+    warmest) or, when none is idle, a new one, so there are as many processes as jobs ever ran at once.
+    The processes start without the environment variables named in ``unset``."""
 
-    def __init__(self) -> None:
+    def __init__(self, unset: tuple[str, ...] = ()) -> None:
+        self._unset = unset
         self._lock = threading.Lock()
         self._idle: list[TrialProcess] = []
         self._all: list[TrialProcess] = []
@@ -195,7 +201,7 @@ class WorkerPool:
             if self._idle:
                 process = self._idle.pop()
             else:
-                process = TrialProcess()
+                process = TrialProcess(self._unset)
                 self._all.append(process)
             if self._closed:
                 process.close()

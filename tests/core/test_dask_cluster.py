@@ -1,7 +1,8 @@
 """Campaigns on a real Dask cluster: a ``dask scheduler`` and ``dask worker`` processes on localhost, as on a
 lab cluster's nodes, driven by ``lpbench run --scheduler``. The cluster stores what the local pool stores
 (real pybullet trials). A Dask worker killed in the middle of a trial costs that trial nothing (Dask runs
-it again elsewhere) or, once Dask gives up on it, the trial is stored as lost and the run goes on. A lost
+it again elsewhere) or, once Dask gives up on it, the trial is stored as lost and the run goes on. Trial
+processes do not inherit the malloc trimming a Dask nanny sets for its worker. A lost
 scheduler, or a worker that cannot run trials, ends the run with one line and exit code 1, storing
 nothing for the trials it did not finish; a scheduler that is not there is one line and exit code 2.
 
@@ -238,6 +239,27 @@ def run_killing_a_worker(tmp_path: Path, cluster_env: dict[str, str]) -> dict[st
 
 
 @pytest.mark.slow
+def test_trial_processes_do_not_inherit_the_nannys_malloc_trimming(tmp_path):
+    path, gate = gated_trials(tmp_path)
+    with LocalhostCluster(tmp_path, env=environment()) as cluster:
+        proc = start("run", path, "--out", tmp_path / "out", "--scheduler", cluster.address, "--no-report", *PLUGINS)
+        try:
+            wait_for(lambda: len(cluster.trial_processes()) == 2, "a waiting trial on each worker", proc)
+            for trial_process in cluster.trial_processes():
+                dask_worker = trial_process.parent()
+                assert dask_worker is not None
+                assert dask_worker.environ().get("MALLOC_TRIM_THRESHOLD_") == "65536"  # the nanny's setting
+                assert "MALLOC_TRIM_THRESHOLD_" not in trial_process.environ()
+                assert trial_process.environ()["OMP_NUM_THREADS"] == "1"  # the nanny's other settings stay
+            gate.touch()
+            assert proc.wait(POLL_S) == 0, f"{proc.stderr.read()}\n{cluster.log()}"
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+@pytest.mark.slow
 def test_a_trial_whose_dask_worker_is_killed_runs_again_on_another(tmp_path):
     trials = run_killing_a_worker(tmp_path, environment())
     assert {t["outcome"] for t in trials.values()} == {"succeeded"}
@@ -280,7 +302,7 @@ NO_TRIAL_PROCESSES = '''"""Preloaded by a Dask worker whose trial processes cann
 import lpbench_core.workers
 
 
-def refuse():
+def refuse(unset):
     raise OSError("no trial processes on this node")
 
 

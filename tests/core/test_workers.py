@@ -20,7 +20,7 @@ from lpbench_core.executor import LocalExecutor, run_campaign
 from lpbench_core.results import ResultsStore
 from lpbench_core.runner import TrialResult
 from lpbench_core.worker import TrialJob, registry_for
-from lpbench_core.workers import Lost
+from lpbench_core.workers import Lost, WorkerPool
 
 from .test_campaigns import FAKES, GENEROUS_LIMIT_S, HANG_LIMIT_S, importable_fakes, spec  # noqa: F401 - an autouse fixture
 from .test_stores import default_sigint
@@ -118,6 +118,20 @@ def test_two_workers_share_the_trials_between_two_processes(registry):
     jobs = [job(t) for t in trials_of(registry, ("pid",), trials=3).values()]
     pids = [pid_of(r) for r in run_in_order(jobs, GENEROUS_LIMIT_S, workers=2)]
     assert len(set(pids)) <= 2 and max(pids.count(p) for p in pids) >= 3
+
+
+def test_a_pools_trial_processes_start_without_the_variables_it_unsets(registry, monkeypatch):
+    monkeypatch.setenv("LPBENCH_TEST_UNSET", "1")
+    monkeypatch.setenv("LPBENCH_TEST_KEPT", "1")
+    trial = next(iter(trials_of(registry, ("pid",)).values()))
+    pool = WorkerPool(unset=("LPBENCH_TEST_UNSET",))
+    try:
+        pid = pid_of(pool.run(job(trial)[1], GENEROUS_LIMIT_S))
+        environ = Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+    finally:
+        pool.close()
+    assert b"LPBENCH_TEST_KEPT=1" in environ
+    assert not any(entry.startswith(b"LPBENCH_TEST_UNSET=") for entry in environ)
 
 
 def test_a_hanging_trial_is_cut_off_and_its_worker_replaced(registry):
