@@ -4,6 +4,9 @@ A cell is (scenario, planner configuration). Metric statistics use the successfu
 the number of successes out of all trials is always reported beside them, so failures are visible and
 never silently averaged in. Paired tests match trials by index, i.e. by seed: both planners met the same
 noise and obstacles in trial k.
+
+``scipy.stats`` is imported by the functions that use it: it takes about half a second, and every
+``lpbench`` command imports this module, ``lpbench trial`` included, which computes no statistics.
 """
 
 from __future__ import annotations
@@ -14,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from .outcome import Outcome
 
@@ -44,6 +46,8 @@ def cell_stats(values: np.ndarray) -> CellStats:
         return CellStats(0, math.nan, math.nan, math.nan, math.nan, math.nan)
     low = high = math.nan
     if len(v) >= 2 and not np.allclose(v, v[0], rtol=1e-9, atol=1e-12):
+        from scipy import stats
+
         ci = stats.bootstrap((v,), np.mean, confidence_level=CONFIDENCE, n_resamples=BOOTSTRAP_RESAMPLES,
                              method="percentile", rng=np.random.default_rng(BOOTSTRAP_SEED)).confidence_interval
         low, high = float(ci.low), float(ci.high)
@@ -77,6 +81,8 @@ def paired_test(a: np.ndarray, b: np.ndarray) -> PairedTest:
     if len(nonzero) == 0:
         return PairedTest(int(both.sum()), math.nan, math.nan, 0.0 if len(d) else math.nan,
                           float(np.median(d)) if len(d) else math.nan)
+    from scipy import stats
+
     result = stats.wilcoxon(nonzero)
     ranks = stats.rankdata(np.abs(nonzero))
     effect = float((ranks[nonzero > 0].sum() - ranks[nonzero < 0].sum()) / ranks.sum())
