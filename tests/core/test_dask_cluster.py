@@ -213,9 +213,11 @@ def gated_trials(tmp_path: Path) -> tuple[Path, Path]:
     return path, gate
 
 
-def run_killing_a_worker(tmp_path: Path, cluster_env: dict[str, str]) -> dict[str, dict[str, Any]]:
-    """Run :func:`gated_trials` on a new cluster, SIGKILL one Dask worker while both trials wait, then open
-    the gate; the trials stored by the run, which must end with exit code 0 having stored every trial once."""
+@contextlib.contextmanager
+def both_trials_waiting(tmp_path: Path, cluster_env: dict[str, str]) -> Iterator[tuple[LocalhostCluster, Path, Path]]:
+    """Run :func:`gated_trials` on a new cluster; inside the block (given the cluster, the campaign and the
+    run's ``--out``) a trial waits on each Dask worker, in a trial process of its own; leaving it opens the
+    gate, and the run must end with exit code 0."""
     path, gate = gated_trials(tmp_path)
     out = tmp_path / "out"
     with LocalhostCluster(tmp_path, env=cluster_env) as cluster:
@@ -223,16 +225,23 @@ def run_killing_a_worker(tmp_path: Path, cluster_env: dict[str, str]) -> dict[st
         try:
             # a trial process exists only once a trial runs, and these two cannot end before the gate opens
             wait_for(lambda: len(cluster.trial_processes()) == 2, "a waiting trial on each worker", proc)
-            victim = cluster.trial_processes()[0].parent()
-            assert victim is not None
-            victim.kill()
-            victim.wait(POLL_S)
+            yield cluster, path, out
             gate.touch()
             assert proc.wait(POLL_S) == 0, f"{proc.stderr.read()}\n{cluster.log()}"
         finally:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+
+
+def run_killing_a_worker(tmp_path: Path, cluster_env: dict[str, str]) -> dict[str, dict[str, Any]]:
+    """SIGKILL one Dask worker while :func:`both_trials_waiting`; the trials stored by the run, which must
+    have stored every trial once."""
+    with both_trials_waiting(tmp_path, cluster_env) as (cluster, path, out):
+        victim = cluster.trial_processes()[0].parent()
+        assert victim is not None
+        victim.kill()
+        victim.wait(POLL_S)
     keys = stored_keys(out)
     assert len(keys) == len(set(keys)) and set(keys) == planned_keys(path)
     return stored_trials(out / "results.db")
@@ -240,23 +249,13 @@ def run_killing_a_worker(tmp_path: Path, cluster_env: dict[str, str]) -> dict[st
 
 @pytest.mark.slow
 def test_trial_processes_do_not_inherit_the_nannys_malloc_trimming(tmp_path):
-    path, gate = gated_trials(tmp_path)
-    with LocalhostCluster(tmp_path, env=environment()) as cluster:
-        proc = start("run", path, "--out", tmp_path / "out", "--scheduler", cluster.address, "--no-report", *PLUGINS)
-        try:
-            wait_for(lambda: len(cluster.trial_processes()) == 2, "a waiting trial on each worker", proc)
-            for trial_process in cluster.trial_processes():
-                dask_worker = trial_process.parent()
-                assert dask_worker is not None
-                assert dask_worker.environ().get("MALLOC_TRIM_THRESHOLD_") == "65536"  # the nanny's setting
-                assert "MALLOC_TRIM_THRESHOLD_" not in trial_process.environ()
-                assert trial_process.environ()["OMP_NUM_THREADS"] == "1"  # the nanny's other settings stay
-            gate.touch()
-            assert proc.wait(POLL_S) == 0, f"{proc.stderr.read()}\n{cluster.log()}"
-        finally:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+    with both_trials_waiting(tmp_path, environment()) as (cluster, _, _):
+        for trial_process in cluster.trial_processes():
+            dask_worker = trial_process.parent()
+            assert dask_worker is not None
+            assert dask_worker.environ().get("MALLOC_TRIM_THRESHOLD_") == "65536"  # the nanny's setting
+            assert "MALLOC_TRIM_THRESHOLD_" not in trial_process.environ()
+            assert trial_process.environ()["OMP_NUM_THREADS"] == "1"  # the nanny's other settings stay
 
 
 @pytest.mark.slow
