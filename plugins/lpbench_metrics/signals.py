@@ -2,6 +2,10 @@
 
 Times are sim seconds; values keep their own units (the integral multiplies them by s, the k-th
 derivative divides them by s^k).
+
+scipy's ``integrate`` and ``signal`` are imported by the functions that use them: together they take
+about 0.9 s, and every ``lpbench`` command that loads the plugins (``worlds``, ``plugins``, ``report``,
+``compare``) would pay for them without computing a metric.
 """
 
 from __future__ import annotations
@@ -9,14 +13,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import trapezoid
-from scipy.signal import savgol_filter
 
 from lpbench_core.geometry import FloatArray
 
 
 def time_integral(t: FloatArray, values: FloatArray) -> float:
     """Trapezoidal integral of ``values`` over the sample times ``t`` (value unit times s)."""
+    from scipy.integrate import trapezoid
+
     return float(trapezoid(values, t)) if len(t) > 1 else 0.0
 
 
@@ -43,6 +47,8 @@ def smoothed_derivative(values: FloatArray, t: FloatArray, order: int, window_s:
     window = _odd_at_most(max(round(window_s / dt), polyorder + 2), len(t))
     if window <= polyorder:
         return np.full(np.shape(values), np.nan)
+    from scipy.signal import savgol_filter
+
     return savgol_filter(values, window, polyorder, deriv=order, delta=dt, axis=0, mode="interp")
 
 

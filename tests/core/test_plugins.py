@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib.metadata
+import os
+import subprocess
 import sys
 import textwrap
 from pathlib import Path
@@ -138,3 +140,30 @@ def test_unknown_names_suggest_the_closest():
     assert str(err.value) == "unknown local planner 'gotogaol'; did you mean 'gotogoal'?; choose one of: gotogoal"
     with pytest.raises(UnknownComponentError, match="unknown world 'lime'; did you mean 'line'"):
         registry.world("lime")
+
+
+RESULTS_ONLY_SCIPY = ("scipy.stats", "scipy.signal", "scipy.integrate")
+"""scipy modules that only metrics and statistics use, and that take about 1.4 s to import together."""
+
+STARTUP_PROBE = """
+import sys
+import numpy as np
+import lpbench_core.cli
+from lpbench_core.registry import Registry
+Registry.load()
+print(*[m in sys.modules for m in MODULES])
+from lpbench_core.statistics import cell_stats
+from lpbench_metrics.signals import smoothed_derivative, time_integral
+t = np.linspace(0.0, 1.0, 41)
+cell_stats(t), time_integral(t, t), smoothed_derivative(t, t, 1, 0.25, 2)
+print(*[m in sys.modules for m in MODULES])
+"""
+
+
+def test_starting_lpbench_with_its_plugins_leaves_out_the_scipy_that_only_results_need():
+    probe = f"MODULES = {RESULTS_ONLY_SCIPY!r}" + STARTUP_PROBE
+    env = {**os.environ, "LPBENCH_DISABLE_PLUGIN_AUTOLOAD": "0"}
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, check=True)
+    loaded, computed = done.stdout.splitlines()
+    assert loaded.split() == ["False"] * 3, f"imported at start: {RESULTS_ONLY_SCIPY}: {loaded}"
+    assert computed.split() == ["True"] * 3

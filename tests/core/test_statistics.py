@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -18,14 +16,6 @@ from lpbench_core.statistics import cell_stats, paired_test
 from lpbench_core.summary import format_cell, summarise
 
 from .fakes import FAKE
-
-
-def test_the_command_line_leaves_scipy_stats_until_statistics_are_computed():
-    probe = ("import sys, numpy as np, lpbench_core.cli; print('scipy.stats' in sys.modules); "
-             "from lpbench_core.statistics import cell_stats; cell_stats(np.arange(3.0)); "
-             "print('scipy.stats' in sys.modules)")
-    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
-    assert done.stdout.split() == ["False", "True"]
 
 
 def test_cell_stats_of_known_values():
