@@ -21,8 +21,6 @@ its load.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import sqlite3
 import statistics
 import sys
 import tempfile
@@ -47,16 +45,15 @@ DEFAULT_CAMPAIGN = {**REAL_CAMPAIGN, "name": "dask-cluster-benchmark", "trials":
 def timed_run(campaign: Campaign, registry: Registry, executor: Executor, out: Path) -> tuple[float, int, float]:
     """Wall time (s), failed trials and the summed wall time (s) of the trials themselves, of ``campaign``
     on ``executor``, stored in ``out``; closes ``executor``."""
+    trial_walls: list[float] = []
     with ResultsStore(out) as store:
         started = time.perf_counter()
         try:
-            run = run_campaign(campaign, registry, store, executor, limit_s=LIMIT_S)
+            run = run_campaign(campaign, registry, store, executor, limit_s=LIMIT_S,
+                               progress=lambda _, record: trial_walls.append(record.trace.wall_time_s))
         finally:
             executor.close()
-        wall = time.perf_counter() - started
-    with contextlib.closing(sqlite3.connect(f"file:{out / 'results.db'}?mode=ro", uri=True)) as conn:
-        (trials_wall,) = conn.execute("SELECT SUM(wall_time_s) FROM trials").fetchone()
-    return wall, run.failed, trials_wall
+        return time.perf_counter() - started, run.failed, sum(trial_walls)
 
 
 def fresh_dask_executor(address: str) -> DaskExecutor:
