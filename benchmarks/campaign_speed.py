@@ -13,7 +13,9 @@ Prints ``name: value unit`` lines:
   plans' and planner calls' recorded times; what is left is the process start (when cold), registry,
   world, component factories, simulator load, that one cycle's physics and sensing (a few ms),
   metrics and the job's round trip. ``cold`` is the first trial of a new executor; ``warm`` the
-  median, min and max over the trials of one worker that ran the same trial before.
+  median, min and max over the trials of one worker that ran the same trial before; ``retuned`` the
+  median over trials of that worker that each change a numeric parameter, as a tuning run's candidates
+  do (:data:`RETUNED`: TEB's ``weight_obstacle``; a planner not named there is skipped).
 
 Usage: ``python benchmarks/campaign_speed.py [CAMPAIGN.yaml] [--repeat N] [--workers W]... [--runs R]
 [--no-overhead] [--out DIR]`` (default: campaigns/quick.yaml, 10 warm trials per planner, 1 and 2 workers, one run
@@ -64,11 +66,26 @@ def timed_run(campaign: Campaign, registry: Registry, workers: int, out: Path | 
         return time.perf_counter() - started, children_cpu_s() - cpu, run.ran, run.failed
 
 
+RETUNED = {"teb": "weight_obstacle"}
+"""Per local planner plugin, the numeric parameter the ``retuned`` overhead changes from trial to trial."""
+
+
 def one_cycle(planned: PlannedTrial) -> PlannedTrial:
     """``planned`` cut to a single control cycle."""
     settings = planned.scenario.settings
     short = dataclasses.replace(settings, timeout=0.5 * settings.control_period)
     return dataclasses.replace(planned, scenario=dataclasses.replace(planned.scenario, settings=short))
+
+
+def retuned(planned: PlannedTrial, registry: Registry, k: int) -> PlannedTrial:
+    """``planned`` with its planner's :data:`RETUNED` parameter scaled by ``1 + (k + 1) / 100``."""
+    scenario = planned.scenario
+    planner = scenario.local_planner
+    name = RETUNED[planner.plugin]
+    defaults = registry.get("local_planner", planner.plugin).defaults
+    value = float({**defaults, **planner.params}[name]) * (1.0 + (k + 1) / 100.0)
+    changed = dataclasses.replace(planner, params={**planner.params, name: value})
+    return dataclasses.replace(planned, scenario=dataclasses.replace(scenario, local_planner=changed))
 
 
 def overhead_s(executor: LocalExecutor, planned: PlannedTrial) -> float:
@@ -128,6 +145,8 @@ def main() -> None:
         try:
             cold = overhead_s(executor, one_cycle(planned))
             warm = [overhead_s(executor, one_cycle(planned)) for _ in range(args.repeat)]
+            tuned = [overhead_s(executor, one_cycle(retuned(planned, registry, k))) for k in range(args.repeat)
+                     if planned.scenario.local_planner.plugin in RETUNED]
         finally:
             executor.close()
         name = f"trial.{planner}.overhead_outside_loop"
@@ -135,6 +154,8 @@ def main() -> None:
         print(f"{name}.warm_median: {statistics.median(warm):.3f} s")
         print(f"{name}.warm_min: {min(warm):.3f} s")
         print(f"{name}.warm_max: {max(warm):.3f} s")
+        if tuned:
+            print(f"{name}.retuned_median: {statistics.median(tuned):.3f} s")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,12 @@ the measured velocity at the start, whether the band must stop at its goal, ``k`
 inner pose, a via-point (with an on/off weight) per inner pose and, in the problems built for tracked
 people (``ProblemSpec.dynamic_obstacles`` > 0), the time at each inner pose and that many dynamic
 obstacles, each a position, a velocity and a radius (unused slots hold an obstacle 1 km away that stands
-still, which costs nothing). A problem of each kind is built once per band size: the one without
-dynamic obstacles is exactly the problem lpbench's TEB solved before it had them.
+still, which costs nothing). Last come the planner's limits, weights and distances
+(:attr:`ProblemSpec.numbers`): they enter the objective as symbols, so a problem is built once per band
+size and :class:`ProblemShape` (which terms the objective has, the obstacle slots, the footprint model,
+IPOPT's options), and parameter sets that differ only in numbers, as a tuning run's candidates do, share
+it with the same bits as a problem built for each. The problem without dynamic obstacles is exactly the
+problem lpbench's TEB solved before it had them.
 
 Hard constraints are only those that can never conflict with the robot's situation:
 
@@ -55,7 +59,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import casadi as ca
 import numpy as np
@@ -80,8 +84,31 @@ PERSON_FIELDS = 5
 
 
 @dataclass(frozen=True)
+class ProblemShape:
+    """What a symbolic problem is built from besides its size: the footprint model, the obstacle slots,
+    which optional terms the objective has, and IPOPT's settings. Limits, weights and distances are not
+    part of it: they are parameters of every solve, so parameter sets that differ only in them (a tuning
+    run's candidates) share the problems a process has built."""
+
+    footprint: tuple[Capsule, ...]
+    obstacles_per_pose: int
+    dynamic_obstacles: int
+    shortest_path: bool
+    """Whether the objective has teb's shortest-path term (``weight_shortest_path`` > 0)."""
+    turning_radius: bool
+    """Whether it has the turning-radius term (``min_turning_radius`` > 0: a car-like robot)."""
+    inflation: bool
+    """Whether it has the inflation term (``inflation_dist`` > ``min_obstacle_dist``)."""
+    dynamic_inflation: bool
+    """Whether it has the dynamic obstacles' inflation term (``weight_dynamic_obstacle_inflation`` > 0)."""
+    max_iter: int
+    max_cpu_time: float
+    hessian_approximation: str
+
+
+@dataclass(frozen=True)
 class ProblemSpec:
-    """What fixes the symbolic problem apart from its size: limits, weights, obstacle model, solver settings."""
+    """Everything a problem depends on apart from its size: limits, weights, obstacle model, solver settings."""
 
     limits: Limits
     weights: Weights
@@ -97,6 +124,57 @@ class ProblemSpec:
     max_cpu_time: float
     hessian_approximation: str
 
+    @functools.cached_property
+    def shape(self) -> ProblemShape:
+        """The symbolic problem this spec is solved with."""
+        return ProblemShape(
+            footprint=self.footprint,
+            obstacles_per_pose=self.obstacles_per_pose,
+            dynamic_obstacles=self.dynamic_obstacles,
+            shortest_path=self.weights.shortest_path > 0.0,
+            turning_radius=self.limits.min_turning_radius > 0.0,
+            inflation=self.inflation_dist > self.min_obstacle_dist,
+            dynamic_inflation=self.weights.dynamic_obstacle_inflation > 0.0,
+            max_iter=self.max_iter,
+            max_cpu_time=self.max_cpu_time,
+            hessian_approximation=self.hessian_approximation,
+        )
+
+    @functools.cached_property
+    def numbers(self) -> FloatArray:
+        """The limits, the weights (in their fields' order), ``penalty_epsilon``, ``min_obstacle_dist``,
+        ``inflation_dist`` and ``dynamic_obstacle_inflation_dist``: the last parameters of every solve."""
+        distances = [getattr(self, name) for name in _DISTANCES]
+        return np.array([*_values(self.limits), *_values(self.weights), *distances], dtype=float)
+
+
+_DISTANCES = ("penalty_epsilon", "min_obstacle_dist", "inflation_dist", "dynamic_obstacle_inflation_dist")
+
+
+def _values(settings: Limits | Weights) -> list[float]:
+    """The fields of ``settings``, in their order."""
+    return [getattr(settings, f.name) for f in fields(settings)]
+
+
+def _symbolic_spec(shape: ProblemShape) -> tuple[ProblemSpec, ca.SX]:
+    """A spec of ``shape`` whose numbers are symbols, and the vector of them in :attr:`ProblemSpec.numbers`
+    order. The objective is built from it exactly as from numbers, so a solve gives the same bits."""
+    limits = ca.SX.sym("limits", len(fields(Limits)))
+    weights = ca.SX.sym("weights", len(fields(Weights)))
+    distances = ca.SX.sym("distances", len(_DISTANCES))
+    spec = ProblemSpec(
+        Limits(*ca.vertsplit(limits)),
+        Weights(*ca.vertsplit(weights)),
+        *ca.vertsplit(distances),
+        footprint=shape.footprint,
+        obstacles_per_pose=shape.obstacles_per_pose,
+        dynamic_obstacles=shape.dynamic_obstacles,
+        max_iter=shape.max_iter,
+        max_cpu_time=shape.max_cpu_time,
+        hessian_approximation=shape.hessian_approximation,
+    )
+    return spec, ca.vertcat(limits, weights, distances)
+
 
 @dataclass(frozen=True)
 class Solution:
@@ -111,7 +189,7 @@ class Solution:
     solve_time: float
 
 
-def _interval_penalty(value: ca.SX, low: float, high: float, eps: float) -> ca.SX:
+def _interval_penalty(value: ca.SX, low: ca.SX, high: ca.SX, eps: ca.SX) -> ca.SX:
     """How far ``value`` lies outside ``[low + eps, high - eps]`` (teb's penaltyBoundToInterval)."""
     return ca.fmax(0, value - (high - eps)) + ca.fmax(0, (low + eps) - value)
 
@@ -128,58 +206,15 @@ def _capsule_distance(px: ca.SX, py: ca.SX, capsule: Capsule) -> ca.SX:
     return ca.sqrt(rx * rx + ry * ry + 1e-12) - capsule.r
 
 
-class BandProblem:
-    """The NLP for bands of ``size`` poses (``size`` >= 3), built once and solved many times."""
+class _Objective:
+    """The objective's terms for problems of ``shape``, built from :attr:`spec`: a spec of that shape whose
+    limits, weights and distances are the symbols :attr:`settings`."""
 
-    def __init__(self, spec: ProblemSpec, size: int) -> None:
-        if size < 3:
-            raise ValueError("a band needs at least three poses")
-        self.spec, self.size = spec, size
-        m, k = size - 2, spec.obstacles_per_pose
-        q = ca.SX.sym("q", 3 * m)
-        dt = ca.SX.sym("dt", size - 1)
-        start, goal, vel0 = ca.SX.sym("start", 3), ca.SX.sym("goal", 3), ca.SX.sym("vel0", 2)
-        stop = ca.SX.sym("stop")
-        obstacles = ca.SX.sym("obstacles", m * k * 2)
-        via = ca.SX.sym("via", m * 2)
-        via_on = ca.SX.sym("via_on", m)
-        x = ca.vertcat(start[0], q[:m], goal[0])
-        y = ca.vertcat(start[1], q[m : 2 * m], goal[1])
-        th = ca.vertcat(start[2], q[2 * m :], goal[2])
-        cost = self._motion_cost(x, y, th, dt, vel0, stop)
-        cost += self._obstacle_cost(q[:m], q[m : 2 * m], q[2 * m :], ca.reshape(obstacles, m, 2 * k))
-        w = spec.weights
-        cost += w.viapoint * ca.sum1(via_on * ((q[:m] - via[:m]) ** 2 + (q[m : 2 * m] - via[m:]) ** 2))
-        parameters = [start, goal, vel0, stop, obstacles, via, via_on]
-        if spec.dynamic_obstacles > 0:
-            times = ca.SX.sym("times", m)
-            people = ca.SX.sym("people", spec.dynamic_obstacles * PERSON_FIELDS)
-            cost += self._dynamic_obstacle_cost(q[:m], q[m : 2 * m], q[2 * m :], times, people)
-            parameters += [times, people]
-        nlp = {"x": ca.vertcat(q, dt), "p": ca.vertcat(*parameters), "f": cost}
-        options = {
-            "print_time": False,
-            "error_on_fail": False,
-            "ipopt": {
-                "print_level": 0,
-                "sb": "yes",
-                "max_iter": spec.max_iter,
-                "max_cpu_time": spec.max_cpu_time,
-                "linear_solver": "mumps",
-                "hessian_approximation": spec.hessian_approximation,
-                "warm_start_init_point": "yes",
-                "mu_init": 1e-3,
-                "tol": 1e-2,
-                "acceptable_tol": 1.0,
-                "acceptable_obj_change_tol": 1e-3,
-                "acceptable_iter": 1,
-            },
-        }
-        self._solver = ca.nlpsol(f"teb_{size}", "ipopt", nlp, options)
-        self._lbx = ca.DM(np.concatenate([np.full(3 * m, -np.inf), np.full(size - 1, DT_MIN)]))
-        """Lower bounds of the variables, converted for the solver once (converting takes tens of µs)."""
+    def __init__(self, shape: ProblemShape) -> None:
+        self.shape = shape
+        self.spec, self.settings = _symbolic_spec(shape)
 
-    def _motion_cost(self, x: ca.SX, y: ca.SX, th: ca.SX, dt: ca.SX, vel0: ca.SX, stop: ca.SX) -> ca.SX:
+    def motion(self, x: ca.SX, y: ca.SX, th: ca.SX, dt: ca.SX, vel0: ca.SX, stop: ca.SX) -> ca.SX:
         lim, w, eps = self.spec.limits, self.spec.weights, self.spec.penalty_epsilon
         dx, dy, dth = ca.diff(x), ca.diff(y), ca.diff(th)
         c0, s0 = ca.cos(th[:-1]), ca.sin(th[:-1])
@@ -197,9 +232,9 @@ class BandProblem:
         cost += w.max_vel_theta * ca.sumsqr(_interval_penalty(omega, -lim.max_vel_theta, lim.max_vel_theta, eps))
         cost += w.acc_lim_x * ca.sumsqr(_interval_penalty(acc_v, -lim.acc_lim_x, lim.acc_lim_x, eps))
         cost += w.acc_lim_theta * ca.sumsqr(_interval_penalty(acc_w, -lim.acc_lim_theta, lim.acc_lim_theta, eps))
-        if w.shortest_path > 0.0:
+        if self.shape.shortest_path:
             cost += w.shortest_path * ca.sumsqr(ca.vertcat(dx, dy))
-        if lim.min_turning_radius > 0.0:
+        if self.shape.turning_radius:
             arc = ca.sqrt(dx * dx + dy * dy + 1e-12)
             turn = ca.sqrt(dth * dth + 1e-12)
             cost += w.kinematics_turning_radius * ca.sumsqr(ca.fmax(0, lim.min_turning_radius * turn - arc))
@@ -217,16 +252,16 @@ class BandProblem:
             dist = ca.fmin(dist, _capsule_distance(local_x, local_y, capsule))
         return dist
 
-    def _obstacle_cost(self, x: ca.SX, y: ca.SX, th: ca.SX, obstacles: ca.SX) -> ca.SX:
+    def obstacles(self, x: ca.SX, y: ca.SX, th: ca.SX, obstacles: ca.SX) -> ca.SX:
         spec, w = self.spec, self.spec.weights
         k = spec.obstacles_per_pose
         dist = self._footprint_distance(x, y, th, obstacles[:, :k], obstacles[:, k:])
         cost = w.obstacle * ca.sumsqr(ca.fmax(0, spec.min_obstacle_dist + spec.penalty_epsilon - dist))
-        if spec.inflation_dist > spec.min_obstacle_dist:
+        if self.shape.inflation:
             cost += w.inflation * ca.sumsqr(ca.fmax(0, spec.inflation_dist - dist))
         return cost
 
-    def _dynamic_obstacle_cost(self, x: ca.SX, y: ca.SX, th: ca.SX, t: ca.SX, people: ca.SX) -> ca.SX:
+    def dynamic_obstacles(self, x: ca.SX, y: ca.SX, th: ca.SX, t: ca.SX, people: ca.SX) -> ca.SX:
         """teb's dynamic-obstacle edge for every inner pose and every slot of ``people`` (the table of
         ``spec.dynamic_obstacles`` rows x, y, vx, vy, radius, stacked column by column): each obstacle
         predicted at constant velocity to the time ``t`` (M,) s at which the band reaches the pose."""
@@ -237,9 +272,71 @@ class BandProblem:
         py = ca.repmat(table[:, 1].T, m, 1) + ca.mtimes(t, table[:, 3].T)
         dist = self._footprint_distance(x, y, th, px, py) - ca.repmat(table[:, 4].T, m, 1)
         cost = w.dynamic_obstacle * ca.sumsqr(ca.fmax(0, spec.min_obstacle_dist + spec.penalty_epsilon - dist))
-        if w.dynamic_obstacle_inflation > 0.0:
+        if self.shape.dynamic_inflation:
             cost += w.dynamic_obstacle_inflation * ca.sumsqr(ca.fmax(0, spec.dynamic_obstacle_inflation_dist - dist))
         return cost
+
+
+@functools.lru_cache(maxsize=None)
+def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
+    """The IPOPT solver of the problem of ``shape`` for bands of ``size`` poses, and the lower bounds of its
+    variables (converted for the solver once: converting takes tens of µs); built once per process
+    (building takes tens of ms)."""
+    objective = _Objective(shape)
+    m, k = size - 2, shape.obstacles_per_pose
+    q = ca.SX.sym("q", 3 * m)
+    dt = ca.SX.sym("dt", size - 1)
+    start, goal, vel0 = ca.SX.sym("start", 3), ca.SX.sym("goal", 3), ca.SX.sym("vel0", 2)
+    stop = ca.SX.sym("stop")
+    obstacles = ca.SX.sym("obstacles", m * k * 2)
+    via = ca.SX.sym("via", m * 2)
+    via_on = ca.SX.sym("via_on", m)
+    x = ca.vertcat(start[0], q[:m], goal[0])
+    y = ca.vertcat(start[1], q[m : 2 * m], goal[1])
+    th = ca.vertcat(start[2], q[2 * m :], goal[2])
+    cost = objective.motion(x, y, th, dt, vel0, stop)
+    cost += objective.obstacles(q[:m], q[m : 2 * m], q[2 * m :], ca.reshape(obstacles, m, 2 * k))
+    w = objective.spec.weights
+    cost += w.viapoint * ca.sum1(via_on * ((q[:m] - via[:m]) ** 2 + (q[m : 2 * m] - via[m:]) ** 2))
+    parameters = [start, goal, vel0, stop, obstacles, via, via_on]
+    if shape.dynamic_obstacles > 0:
+        times = ca.SX.sym("times", m)
+        people = ca.SX.sym("people", shape.dynamic_obstacles * PERSON_FIELDS)
+        cost += objective.dynamic_obstacles(q[:m], q[m : 2 * m], q[2 * m :], times, people)
+        parameters += [times, people]
+    parameters.append(objective.settings)
+    nlp = {"x": ca.vertcat(q, dt), "p": ca.vertcat(*parameters), "f": cost}
+    options = {
+        "print_time": False,
+        "error_on_fail": False,
+        "ipopt": {
+            "print_level": 0,
+            "sb": "yes",
+            "max_iter": shape.max_iter,
+            "max_cpu_time": shape.max_cpu_time,
+            "linear_solver": "mumps",
+            "hessian_approximation": shape.hessian_approximation,
+            "warm_start_init_point": "yes",
+            "mu_init": 1e-3,
+            "tol": 1e-2,
+            "acceptable_tol": 1.0,
+            "acceptable_obj_change_tol": 1e-3,
+            "acceptable_iter": 1,
+        },
+    }
+    solver = ca.nlpsol(f"teb_{size}", "ipopt", nlp, options)
+    return solver, ca.DM(np.concatenate([np.full(3 * m, -np.inf), np.full(size - 1, DT_MIN)]))
+
+
+class BandProblem:
+    """The NLP for bands of ``size`` poses (``size`` >= 3) with ``spec``'s settings: the problem of
+    ``spec.shape`` and ``size`` (built once per process), solved with ``spec.numbers`` as parameters."""
+
+    def __init__(self, spec: ProblemSpec, size: int) -> None:
+        if size < 3:
+            raise ValueError("a band needs at least three poses")
+        self.spec, self.size = spec, size
+        self._solver, self._lbx = built_solver(spec.shape, size)
 
     def solve(
         self,
@@ -277,6 +374,7 @@ class BandProblem:
             parts.append(dynamic_slots(people, self.spec.dynamic_obstacles, band.poses[0]).ravel(order="F"))
         elif people is not None and len(people):
             raise ValueError("dynamic obstacles given to a problem built without slots for them")
+        parts.append(self.spec.numbers)
         p = np.concatenate(parts)
         began = time.perf_counter()
         result = self._solver(x0=x0, p=p, lbx=self._lbx)
@@ -318,7 +416,7 @@ def predicted_positions(people: FloatArray, times: FloatArray) -> FloatArray:
     return people[None, :, :2] + np.asarray(times, dtype=float)[:, None, None] * people[None, :, 2:4]
 
 
-@functools.lru_cache(maxsize=None)
 def band_problem(spec: ProblemSpec, size: int) -> BandProblem:
-    """The problem for ``spec`` and ``size``, built once per process (building takes tens of ms)."""
+    """The problem for ``spec`` and ``size``; its solver is built the first time a process needs a problem of
+    ``spec.shape`` and ``size`` (building takes tens of ms), then shared by every spec of that shape."""
     return BandProblem(spec, size)

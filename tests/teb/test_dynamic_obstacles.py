@@ -22,7 +22,14 @@ from lpbench_teb.band import Band
 from lpbench_teb.config import DEFAULTS
 from lpbench_teb.footprint import footprint_touches_discs
 from lpbench_teb.plugin import make_teb
-from lpbench_teb.problem import PERSON_FIELDS, ProblemSpec, band_problem, dynamic_slots, predicted_positions
+from lpbench_teb.problem import (
+    PERSON_FIELDS,
+    ProblemSpec,
+    band_problem,
+    built_solver,
+    dynamic_slots,
+    predicted_positions,
+)
 
 from .conftest import observe
 
@@ -282,14 +289,14 @@ def test_without_tracked_people_the_commands_are_those_of_the_static_problem(rob
 def test_the_problem_without_tracked_people_has_no_dynamic_obstacle_parameters(robot):
     """The problem a cycle without tracked people solves is the static one, with exactly the parameters it
     had before dynamic obstacles existed: start, goal, velocity, stop flag, k obstacle points, a via-point and
-    its weight per inner pose."""
+    its weight per inner pose, then the spec's settings."""
     planner = make_teb({**DEFAULTS, "min_samples": SIZE, "max_samples": SIZE}, robot)
     assert planner.spec.dynamic_obstacles == 0
     slots = DEFAULTS["max_dynamic_obstacles"]
     assert planner.dynamic_spec == dataclasses.replace(planner.spec, dynamic_obstacles=slots)
     inner, k = SIZE - 2, DEFAULTS["obstacles_per_pose"]
     static = band_problem(planner.spec, SIZE)._solver.size1_in("p")
-    assert static == 3 + 3 + 2 + 1 + inner * k * 2 + inner * 2 + inner
+    assert static == 3 + 3 + 2 + 1 + inner * k * 2 + inner * 2 + inner + len(planner.spec.numbers)
     dynamic = band_problem(planner.dynamic_spec, SIZE)._solver.size1_in("p")
     assert dynamic == static + inner + DEFAULTS["max_dynamic_obstacles"] * PERSON_FIELDS
     with pytest.raises(ValueError, match="without slots"):
@@ -329,16 +336,16 @@ def test_scan_returns_of_a_used_person_are_not_static_obstacles(robot):
 
 
 def test_a_run_that_does_not_track_people_builds_their_problems_only_when_needed(robot):
-    # a weight no other test uses, so that this planner's problems are not in the process's cache yet
-    params = {**DEFAULTS, "min_samples": SIZE, "max_samples": SIZE, "weight_dynamic_obstacle": 51.0}
+    # an iteration limit no other test uses, so that this planner's problems are not built in the process yet
+    params = {**DEFAULTS, "min_samples": SIZE, "max_samples": SIZE, "no_inner_iterations": 51}
     planner = make_teb(params, robot, settings=RunSettings(track_people=False))
-    built = band_problem.cache_info().currsize
+    built = built_solver.cache_info().currsize
     planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
     obs = dataclasses.replace(observe(circle(1.5, 1.0, PERSON_RADIUS), Pose2D(0.0, 0.0)),
                               people=tracked([[1.5, 1.0]], [[0.0, 0.0]]))
     planner.compute(obs)
     assert planner.diagnostics()["dynamic_obstacles"] == 1.0
-    assert band_problem.cache_info().currsize == built + 1  # the problem with slots, built on first use
+    assert built_solver.cache_info().currsize == built + 1  # the problem with slots, built on first use
 
 
 def test_the_nearest_people_to_the_band_fill_the_slots(robot):
