@@ -10,6 +10,7 @@ Prints ``name: value unit`` lines per planner:
 - in the loop: ``physics`` (``step``), ``sensors`` (``observe``), ``ground_truth``, ``local_planner``
   (``compute`` and ``set_plan``), ``replanning`` (path checks and replans), ``recording`` (samples and
   cycles into the trace), and ``loop_other`` (the rest of the loop);
+- ``clearances``: after the loop, the clearances the simulator measures for all samples at once;
 - ``metrics``: every metric on the trace;
 - ``loop_real_time_factor``: sim time over the loop's wall time.
 
@@ -98,6 +99,7 @@ def profile(planner: str, registry: Registry) -> dict[str, float]:
         (runner, "Guarded"): Timed,
         (runner.TrialLoop, "path_blocked"): clock.wrap("replanning", runner.TrialLoop.path_blocked),
         (runner.TrialLoop, "replan_own"): clock.wrap("replanning", runner.TrialLoop.replan_own),
+        (runner.TrialLoop, "finish"): clock.wrap("clearances", runner.TrialLoop.finish),
         (TraceRecorder, "sample"): clock.wrap("recording", TraceRecorder.sample),
         (TraceRecorder, "cycle"): clock.wrap("recording", TraceRecorder.cycle),
         (runner, "compute_metrics"): clock.wrap("metrics", runner.compute_metrics),
@@ -134,7 +136,8 @@ def profile(planner: str, registry: Registry) -> dict[str, float]:
     loop_total = spent.pop("loop")
     spent["initial_plan"] = spent.get("initial_plan", 0.0)
     spent["loop_other"] = loop_total - sum(spent.get(k, 0.0) for k in in_loop) - spent["initial_plan"]
-    spent["trial_other"] = total - loop_total - sum(spent.get(k, 0.0) for k in ("world", "metrics", "build"))
+    after = ("world", "clearances", "metrics", "build")
+    spent["trial_other"] = total - loop_total - sum(spent.get(k, 0.0) for k in after)
     spent["trial_total"] = total
     spent["sim_time"] = result.trace.sim_time_s
     spent["loop_real_time_factor"] = result.trace.sim_time_s / (loop_total - spent["initial_plan"])

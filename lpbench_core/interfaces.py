@@ -36,7 +36,13 @@ from .worlds import WorldInstance
 
 @runtime_checkable
 class Simulator(Protocol):
-    """Physics of the robot in a world. Time only advances in :meth:`step` (lockstep with the runner)."""
+    """Physics of the robot in a world. Time only advances in :meth:`step` (lockstep with the runner).
+
+    Optional: a ``clearances(t, poses)`` method, for a simulator whose :meth:`ground_truth` leaves the
+    clearance NaN to measure it after the trial, all samples at once (cheaper than one at a time): given
+    the times (S,) s and base poses (S, 3: x, y, yaw in ``map``) of those samples, it returns their
+    clearances (S,) m. The runner calls it once, after the last sample and before :meth:`close`.
+    """
 
     def load(self, world: WorldInstance, robot: RobotModel, start: Pose2D, seed: int) -> None:
         """Build the world and spawn the robot at ``start`` (map frame); seed every noise source."""

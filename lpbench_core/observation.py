@@ -77,8 +77,9 @@ class GroundTruth:
     Base pose in ``map``; base twist in ``base_link``; end-effector positions in ``map`` (m): ``ee_actual``
     from the physics link state, ``ee_expected`` from the base's true pose composed with the arm's forward
     kinematics at the commanded joints; ``clearance`` is the distance (m) from the footprint to the nearest
-    obstacle (0 in contact); ``contact`` names what the robot touches (anything but the floor and people),
-    or ""; ``people`` is every person's state, ``None`` in a world without people.
+    obstacle (0 in contact; NaN when the simulator measures it after the trial, see
+    :class:`~lpbench_core.interfaces.Simulator`); ``contact`` names what the robot touches (anything but the
+    floor and people), or ""; ``people`` is every person's state, ``None`` in a world without people.
     """
 
     t: float

@@ -303,6 +303,12 @@ class TrialLoop:
             return 0.0
         return compute_s if latency == "measured" else float(latency)
 
+    def finish(self) -> None:
+        """After the last sample: the clearances the simulator's ground truth left to be measured now, all at
+        once (``Simulator.clearances``)."""
+        if clearances := optional_method(self.sim, "clearances"):
+            self.recorder.fill_clearances(clearances)
+
     def run(self) -> TrialOutcome:
         s = self.settings
         first = self.sim.ground_truth()
@@ -390,9 +396,11 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
         sim.load(instance, robot, task.start, scenario.seed)
         loop = TrialLoop(sim, global_planner, local_planner, task.start, task.goal, scenario.settings, scenario.seed,
                          scenario.plan_seed, robot)
-        outcome = loop.run()
-    except TrialEnded as ended:
-        outcome = ended.outcome
+        try:
+            outcome = loop.run()
+        except TrialEnded as ended:
+            outcome = ended.outcome
+        loop.finish()
     except UserError:  # a component refused the user's parameters: the user's mistake, not a fault
         raise
     except Exception as exc:  # a component's fault, or lpbench's own: the trial is lost, the process goes on

@@ -10,7 +10,7 @@ sim time (s) since the simulator was loaded; positions are in ``map`` (m).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,6 +38,7 @@ SAMPLE_COLUMNS = (
 )
 """Sample columns: time (s), base pose (m, rad), base twist (m/s, rad/s), EE positions (m), clearance (m),
 contact (1.0 while touching anything but the floor)."""
+_CLEARANCE = SAMPLE_COLUMNS.index("clearance")
 
 CYCLE_COLUMNS = ("t", "compute_s", "cmd_vx", "cmd_wz", "pose_x", "pose_y", "pose_yaw", "odom_x", "odom_y",
                  "odom_yaw", "odom_vx", "odom_wz")
@@ -182,6 +183,20 @@ class TraceRecorder:
         if gt.people is not None:
             self._people.append(gt.people)
             self._people_t.append(gt.t)
+
+    def fill_clearances(self, clearances: Callable[[FloatArray, FloatArray], FloatArray]) -> None:
+        """Give the samples recorded with a NaN clearance theirs from ``clearances(t, poses)``: their times
+        (S,) s and base poses (S, 3: x, y, yaw in ``map``) in, (S,) m out, all in one call."""
+        missing = [k for k, row in enumerate(self._samples) if row[_CLEARANCE] != row[_CLEARANCE]]  # NaN
+        if not missing:
+            return
+        rows = np.array([self._samples[k][:4] for k in missing])
+        values = np.asarray(clearances(rows[:, 0], rows[:, 1:]), dtype=float)
+        if values.shape != (len(missing),):
+            raise ValueError(f"clearances() gave {values.shape} values for {len(missing)} samples")
+        for k, value in zip(missing, values.tolist()):
+            row = self._samples[k]
+            self._samples[k] = (*row[:_CLEARANCE], value, *row[_CLEARANCE + 1 :])
 
     def cycle(self, t: float, compute_s: float, cmd: Twist, diagnostics: Mapping[str, float],
               obs: Observation | None = None) -> None:

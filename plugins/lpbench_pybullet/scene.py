@@ -168,6 +168,19 @@ class Scene:
             [outline + np.subtract(positions[o.id], (o.x, o.y)) for o, outline in self._moving_boxes]
         ).reshape(-1, 4, 2)
 
+    def moving_box_outlines_at(self, times: FloatArray) -> FloatArray:
+        """:meth:`moving_box_outlines` at each of ``times`` (S,) s: (S, N, 4, 2)."""
+        if not self._moving_boxes:
+            return np.empty((len(times), 0, 4, 2))
+        return np.stack([self.moving_box_outlines(t) for t in times.tolist()])
+
+    def cylinder_circles_at(self, times: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:meth:`cylinder_circles` at each of ``times`` (S,) s: centres (S, N, 2), or (N, 2) when none
+        moves, and radii (N,)."""
+        if not self._moving_cylinders:
+            return self._centres, self._radii
+        return np.stack([self.cylinder_circles(t)[0] for t in times.tolist()]), self._radii
+
     def cylinder_circles(self, t: float) -> tuple[FloatArray, FloatArray]:
         """Centres (N, 2) and radii (N,) of the cylinder obstacles at time ``t`` (s), in ``map``."""
         centres = self._centres

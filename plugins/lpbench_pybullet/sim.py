@@ -198,7 +198,7 @@ class PybulletSimulator:
             twist=twist,
             ee_actual=self.body.ee_position(),
             ee_expected=self._ee_expected(pose, z, t),
-            clearance=0.0 if names else self.clearance(pose, t),
+            clearance=0.0 if names else math.nan,  # measured after the trial: clearances()
             contact=",".join(names),
             people=None if self.crowd is None else self._people_state(pose),
         )
@@ -216,7 +216,14 @@ class PybulletSimulator:
 
     def clearance(self, pose: Pose2D, t: float) -> float:
         """Distance (m) from the footprint at ``pose`` to the nearest obstacle at time ``t`` (inf if none)."""
-        return self._nearest.distance(pose, self.scene.moving_box_outlines(t), *self.scene.cylinder_circles(t))
+        return float(self.clearances(np.array([t]), np.array([[pose.x, pose.y, pose.yaw]]))[0])
+
+    def clearances(self, t: FloatArray, poses: FloatArray) -> FloatArray:
+        """Distance (S,) m from the footprint at each base pose (S, 3: x, y, yaw in ``map``) to the nearest
+        obstacle at its time ``t`` (S,) s, inf where there is none: the clearance the ground truth leaves
+        to be measured after the trial, all samples at once."""
+        t, poses = np.asarray(t, dtype=float), np.asarray(poses, dtype=float).reshape(-1, 3)
+        return self._nearest.distances(poses, self.scene.moving_box_outlines_at(t), *self.scene.cylinder_circles_at(t))
 
     def _ee_expected(self, pose: Pose2D, base_z: float, t: float) -> FloatArray:
         """Where the arm's commanded joints at time ``t`` (s) put the end effector (m, ``map``) with ``base_link``

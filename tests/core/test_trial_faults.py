@@ -6,6 +6,7 @@ process, with what was recorded kept."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -38,11 +39,13 @@ def line_of(text: str) -> int:
 class BreaksMidway(KinematicSim):
     """The fakes' kinematic simulator whose ``fails_in`` method (``step``, ``observe``, ``ground_truth``)
     raises from sim time :data:`FAIL_AT` on, or (``garbage``) whose ``ground_truth`` then returns a string;
-    ``close_raises`` makes ``close`` raise."""
+    ``close_raises`` makes ``close`` raise. With ``fails_in`` ``clearances`` (which raises) or
+    ``measures_after``, its ground truth leaves the clearance NaN for :meth:`clearances`: x + 10 t."""
 
     def __init__(self, params: dict) -> None:
         super().__init__(params)
         self.fails_in, self.close_raises = params["fails_in"], params["close_raises"]
+        self.closed = False
 
     def _due(self, method: str) -> bool:
         return self.fails_in == method and self.time >= FAIL_AT - 1e-9
@@ -61,9 +64,20 @@ class BreaksMidway(KinematicSim):
 
     def ground_truth(self):
         self._check("ground_truth")
-        return "no ground truth" if self._due("garbage") else super().ground_truth()
+        if self._due("garbage"):
+            return "no ground truth"
+        truth = super().ground_truth()
+        after = self.fails_in in ("clearances", "measures_after")
+        return dataclasses.replace(truth, clearance=math.nan) if after else truth
+
+    def clearances(self, t, poses):
+        if self.fails_in == "clearances":
+            raise RuntimeError("clearances lost the map")
+        assert not self.closed, "clearances() after close()"
+        return poses[:, 0] + 10.0 * t
 
     def close(self):
+        self.closed = True
         if self.close_raises:
             raise OSError("engine already disconnected")
 
@@ -152,6 +166,22 @@ def test_a_simulator_whose_answers_break_the_runner_is_an_error_of_the_runner(re
     assert trace.outcome.message.startswith("lpbench's trial runner raised AttributeError: 'str' object has no "
                                             "attribute 'pose' (at lpbench_core/trace.py:")
     assert trace.t[-1] == pytest.approx(FAIL_AT - 0.0125, abs=1e-9)
+
+
+def test_clearances_left_for_after_the_trial_are_measured_then_all_at_once_before_close(registry):
+    trace = trial(registry, {"fails_in": "measures_after"}).trace
+    assert trace.succeeded
+    samples = trace.samples
+    assert samples["clearance"].tolist() == (samples["x"] + 10.0 * samples["t"]).tolist()
+
+
+def test_a_simulator_whose_clearances_raise_fails_a_trial_that_had_succeeded(registry):
+    trace = trial(registry, {"fails_in": "clearances"}).trace
+    assert trace.outcome.outcome is Outcome.ERROR
+    assert trace.outcome.message == (f"simulator 'breaks' raised RuntimeError: clearances lost the map "
+                                     f"(at {HERE}:{line_of('clearances lost the map')})")
+    assert trace.xy[-1] == pytest.approx([5.75, 0.0], abs=0.06)  # the drive to the goal is all there
+    assert all(math.isnan(value) for value in trace.samples["clearance"].tolist())
 
 
 def test_a_simulator_whose_close_raises_fails_a_trial_that_had_succeeded(registry):

@@ -1,5 +1,6 @@
 """Footprint-to-obstacle distances against a brute-force nearest-neighbour search on sampled outlines, and
-the simulator's culled nearest-obstacle distance against measuring every obstacle, in every shipped world."""
+the simulator's culled nearest-obstacle distance against measuring every obstacle, in every shipped world
+and in the trace of a real trial."""
 
 from __future__ import annotations
 
@@ -13,7 +14,10 @@ from lpbench_pybullet.clearance import FootprintClearance
 from scipy.spatial import cKDTree
 
 from lpbench_core.geometry import Footprint, Pose2D
+from lpbench_core.registry import Registry
 from lpbench_core.robot import load_robot
+from lpbench_core.runner import run_trial
+from lpbench_core.scenario import ComponentConfig, RunSettings, Scenario
 from lpbench_core.worlds import WorldInstance
 
 from .conftest import QUIET
@@ -111,4 +115,20 @@ def test_the_simulators_clearance_is_that_to_every_obstacle_to_the_last_bit(simu
     times = rng.uniform(0.0, 120.0, len(poses)).tolist()
     expected = list(map(every_obstacle(instance), poses, times))
     assert list(map(sim.clearance, poses, times)) == expected
+    as_array = np.array([[p.x, p.y, p.yaw] for p in poses])
+    assert sim.clearances(np.array(times), as_array).tolist() == expected  # all at once, as after a trial
     assert min(expected) == 0.0 and max(expected) > 1.0  # overlaps and open floor both among the poses
+
+
+def test_a_trials_recorded_clearance_is_that_to_every_obstacle_at_each_sample():
+    """The pybullet simulator measures the clearance after the trial, for all samples at once: the trace of
+    a trial among moving obstacles holds, at each sample, the distance to every obstacle then."""
+    scenario = Scenario(world="playground", variant="moving", local_planner=ComponentConfig("dwb"), seed=6,
+                        settings=RunSettings(timeout=10.0))
+    samples = run_trial(scenario, Registry.load()).trace.samples
+    measure = every_obstacle(WORLDS["playground"].instance("moving"))
+    free = samples["contact"] == 0.0
+    poses = [Pose2D(float(x), float(y), float(yaw)) for x, y, yaw in zip(samples["x"], samples["y"], samples["yaw"])]
+    expected = [measure(pose, float(t)) if ok else 0.0 for pose, t, ok in zip(poses, samples["t"], free)]
+    assert samples["clearance"].tolist() == expected
+    assert len(expected) > 700 and max(expected) - min(expected) > 0.5

@@ -128,8 +128,9 @@ def test_the_simulators_clearance_is_the_gap_to_a_near_obstacle(simulate, shape,
     far = {"id": "far", "center": [10.0, 4.0], "size": [1.0, 1.0, 1.0]}  # always farther than the near one
     sim = simulate(make_world(world_with(shape, start, gap), far), start=start, **QUIET)
     assert sim.clearance(start, 0.0) == pytest.approx(gap, abs=1e-12)
-    # what the recorder samples: the settled robot, off its start by about 1e-4 m, not in contact
+    # what the recorder samples: the settled robot, off its start by about 1e-4 m, not in contact, its
+    # clearance left to be measured after the trial
     truth = sim.ground_truth()
-    assert truth.contact == ""
-    assert truth.clearance == pytest.approx(gap, abs=1e-3)
-    assert truth.clearance == sim.clearance(truth.pose, truth.t)
+    assert truth.contact == "" and math.isnan(truth.clearance)
+    pose = np.array([[truth.pose.x, truth.pose.y, truth.pose.yaw]])
+    assert sim.clearances(np.array([truth.t]), pose)[0] == pytest.approx(gap, abs=1e-3)

@@ -41,7 +41,9 @@ def test_the_lasers_see_a_person_and_ground_truth_measures_the_gap_from_the_foot
     assert people is not None and people.names == ("p_0",)
     assert people.distance[0] == pytest.approx(2.0 - 0.25 - FRONT, abs=1e-3)  # the base settles a little
     assert not people.contact[0]
-    assert sim.ground_truth().clearance == np.inf  # people are not obstacles
+    truth = sim.ground_truth()
+    pose = np.array([[truth.pose.x, truth.pose.y, truth.pose.yaw]])
+    assert sim.clearances(np.array([truth.t]), pose)[0] == np.inf  # people are not obstacles
 
 
 def test_a_world_without_people_has_none(simulate):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 import numpy as np
 import pybullet as pb
@@ -17,6 +17,7 @@ from lpbench_core.errors import UserError
 from lpbench_core.geometry import Pose2D, Twist
 from lpbench_core.interfaces import Simulator
 from lpbench_core.maps import OCCUPIED
+from lpbench_core.observation import GroundTruth
 
 from .conftest import QUIET, make_world
 
@@ -63,13 +64,22 @@ def test_a_turn_command_turns_the_base_at_that_rate(simulate):
     assert math.hypot(samples[-1].pose.x, samples[-1].pose.y) < 0.02
 
 
+def measured(sim) -> GroundTruth:
+    """The ground truth now, with the clearance the simulator leaves for after a trial measured."""
+    truth = sim.ground_truth()
+    return replace(truth, clearance=sim.clearance(truth.pose, truth.t))
+
+
 def test_driving_into_a_wall_is_a_contact_with_zero_clearance(simulate):
     sim = simulate(make_world({"id": "wall", "center": [1.5, 0.0], "size": [0.2, 4.0, 1.0]}), **QUIET)
-    assert sim.ground_truth().clearance == pytest.approx(1.5 - 0.1 - 0.45, abs=0.01)
+    assert measured(sim).clearance == pytest.approx(1.5 - 0.1 - 0.45, abs=0.01)
     samples = drive(sim, Twist(vx=0.5), 3.0)
     touching = [g for g in samples if g.contact]
     assert touching and all(g.contact == "wall" and g.clearance == 0.0 for g in touching)
-    assert min(g.clearance for g in samples) == 0.0
+    free = [g for g in samples if not g.contact]
+    assert all(math.isnan(g.clearance) for g in free)  # measured after the trial, all at once
+    gaps = sim.clearances(np.array([g.t for g in free]), np.array([[g.pose.x, g.pose.y, g.pose.yaw] for g in free]))
+    assert gaps.min() == pytest.approx(0.0, abs=0.01) and gaps.max() == pytest.approx(0.95, abs=0.01)
 
 
 def test_an_unmapped_obstacle_is_scanned_but_not_on_the_map(simulate):
@@ -115,7 +125,7 @@ def test_a_moving_obstacle_is_where_its_waypoints_put_it(simulate):
     points = sim.observe().scan_points_in_map()
     near = points[np.hypot(points[:, 0] - x, points[:, 1] - y) < 0.35]
     assert len(near) > 10
-    assert sim.ground_truth().clearance == pytest.approx(3.0 - 0.2 - 0.45, abs=0.01)
+    assert measured(sim).clearance == pytest.approx(3.0 - 0.2 - 0.45, abs=0.01)
 
 
 def test_the_same_seed_repeats_a_trial_and_another_seed_does_not(simulate):
@@ -127,7 +137,7 @@ def test_the_same_seed_repeats_a_trial_and_another_seed_does_not(simulate):
         for k in range(40):
             sim.apply(Twist(vx=0.6, wz=0.4 * math.sin(0.2 * k)))
             sim.step(0.05)
-            truths.append(sim.ground_truth())
+            truths.append(measured(sim))
             observations.append(sim.observe())
         return truths, observations
 
@@ -204,7 +214,7 @@ def test_wheel_targets_sent_only_when_they_change_drive_as_if_sent_every_physics
         for k in range(60):  # rate-limited stretches and steady ones
             sim.apply(Twist(vx=0.8 if k < 30 else 0.2, wz=0.0 if k % 20 < 10 else 0.6))
             sim.step(0.05)
-            g = sim.ground_truth()
+            g = measured(sim)
             truths.append([g.pose.x, g.pose.y, g.pose.yaw, g.twist.vx, g.twist.wz, *g.ee_actual, g.clearance])
         return np.array(truths)
 
