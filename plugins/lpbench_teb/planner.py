@@ -53,7 +53,7 @@ from .band import Band, split_intervals
 from .config import TebConfig
 from .footprint import footprint_collides, footprint_model, footprint_touches_discs
 from .obstacles import ObstacleField
-from .problem import FAILED, SOLVED, ProblemSpec, Solution, band_problem, predicted_positions
+from .problem import FAILED, SOLVED, BandProblem, ProblemSpec, Solution, built_solver, predicted_positions
 from .route import LocalPlan, Route
 
 DIAGNOSTICS = (
@@ -103,9 +103,9 @@ class TebPlanner:
         if config["include_dynamic_obstacles"]:
             self.dynamic_spec = dataclasses.replace(self.spec, dynamic_obstacles=int(config["max_dynamic_obstacles"]))
         for size in self.expected_sizes():
-            band_problem(self.spec, size)
+            built_solver(self.spec.shape, size)
             if self.dynamic_spec is not None and prebuild_dynamic:
-                band_problem(self.dynamic_spec, size)
+                built_solver(self.dynamic_spec.shape, size)
         self._route: Route | None = None
         self._band: Band | None = None
         self._diagnostics: dict[str, float] = {}
@@ -230,7 +230,7 @@ class TebPlanner:
         for _ in range(int(cfg["no_outer_iterations"]) * (FRESH_BAND_ROUNDS if fresh else 1)):
             association = field.associate(band.poses, k, affected)
             via, via_on = self._attach_via(band, local.via)
-            problem = band_problem(spec, len(band))
+            problem = BandProblem(spec, len(band))
             solution = problem.solve(band, velocity, stop, association.points, via, via_on, people)
             iterations += solution.iterations
             solve_time += solution.solve_time

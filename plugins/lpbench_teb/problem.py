@@ -414,9 +414,3 @@ def predicted_positions(people: FloatArray, times: FloatArray) -> FloatArray:
     """Where the dynamic obstacles ``people`` (P, :data:`PERSON_FIELDS`) are at ``times`` (K,) s from now,
     walking on at their velocity: (K, P, 2) in ``map`` (m)."""
     return people[None, :, :2] + np.asarray(times, dtype=float)[:, None, None] * people[None, :, 2:4]
-
-
-def band_problem(spec: ProblemSpec, size: int) -> BandProblem:
-    """The problem for ``spec`` and ``size``; its solver is built the first time a process needs a problem of
-    ``spec.shape`` and ``size`` (building takes tens of ms), then shared by every spec of that shape."""
-    return BandProblem(spec, size)

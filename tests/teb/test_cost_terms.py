@@ -17,7 +17,7 @@ from lpbench_core.robot import RobotModel
 from lpbench_teb.band import Band
 from lpbench_teb.config import DEFAULTS
 from lpbench_teb.plugin import make_teb
-from lpbench_teb.problem import ProblemSpec, Solution, band_problem
+from lpbench_teb.problem import BandProblem, ProblemSpec, Solution
 
 SIZE = 11
 """Poses per band: ten 0.3 s intervals."""
@@ -46,7 +46,7 @@ def solve(spec: ProblemSpec, band: Band, via: np.ndarray | None = None) -> Solut
     inner = SIZE - 2
     far = np.full((inner, spec.obstacles_per_pose, 2), 1e3)
     targets, on = (np.zeros((inner, 2)), np.zeros(inner)) if via is None else (via, np.ones(inner))
-    return band_problem(spec, SIZE).solve(band, (0.0, 0.0), True, far, targets, on)
+    return BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, far, targets, on)
 
 
 def initial_cost(spec: ProblemSpec, band: Band, via: np.ndarray | None = None) -> float:
@@ -119,7 +119,7 @@ def test_a_band_of_start_and_goal_alone_is_resized_to_the_fewest_poses_a_problem
     assert len(resized) == 3
     assert np.array_equal(resized.poses[[0, -1]], short.poses) and resized.dts == pytest.approx([0.1, 0.1])
     assert resized.poses[1] == pytest.approx([0.1, 0.0, 0.05])
-    band_problem(spec_of(robot), len(resized))  # builds
+    BandProblem(spec_of(robot), len(resized))  # builds
 
 
 def test_a_band_of_start_and_goal_alone_associates_no_obstacle():

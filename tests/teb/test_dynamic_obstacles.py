@@ -24,8 +24,8 @@ from lpbench_teb.footprint import footprint_touches_discs
 from lpbench_teb.plugin import make_teb
 from lpbench_teb.problem import (
     PERSON_FIELDS,
+    BandProblem,
     ProblemSpec,
-    band_problem,
     built_solver,
     dynamic_slots,
     predicted_positions,
@@ -147,7 +147,7 @@ def initial_cost(spec: ProblemSpec, band: Band, people: FloatArray | None) -> fl
     """The objective at ``band`` itself (IPOPT stopped before its first iteration), no static obstacle near."""
     inner = SIZE - 2
     far = np.full((inner, spec.obstacles_per_pose, 2), 1e3)
-    problem = band_problem(dataclasses.replace(spec, max_iter=0), SIZE)
+    problem = BandProblem(dataclasses.replace(spec, max_iter=0), SIZE)
     return problem.solve(band, (0.0, 0.0), True, far, np.zeros((inner, 2)), np.zeros(inner), people).cost
 
 
@@ -246,8 +246,8 @@ def test_the_band_keeps_clear_of_where_the_person_will_be(robot):
 
     band = straight_band()
     for _ in range(4):
-        band = band_problem(spec, SIZE).solve(band, (0.0, 0.0), True, far, *no_via, person).band
-    free = band_problem(spec, SIZE).solve(straight_band(), (0.0, 0.0), True, far, *no_via).band
+        band = BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, far, *no_via, person).band
+    free = BandProblem(spec, SIZE).solve(straight_band(), (0.0, 0.0), True, far, *no_via).band
     assert min(gaps(free)) == 0.0
     assert min(gaps(band)) > 0.05  # the line footprint model keeps the corners some 0.09 m away
 
@@ -295,13 +295,13 @@ def test_the_problem_without_tracked_people_has_no_dynamic_obstacle_parameters(r
     slots = DEFAULTS["max_dynamic_obstacles"]
     assert planner.dynamic_spec == dataclasses.replace(planner.spec, dynamic_obstacles=slots)
     inner, k = SIZE - 2, DEFAULTS["obstacles_per_pose"]
-    static = band_problem(planner.spec, SIZE)._solver.size1_in("p")
+    static = BandProblem(planner.spec, SIZE)._solver.size1_in("p")
     assert static == 3 + 3 + 2 + 1 + inner * k * 2 + inner * 2 + inner + len(planner.spec.numbers)
-    dynamic = band_problem(planner.dynamic_spec, SIZE)._solver.size1_in("p")
+    dynamic = BandProblem(planner.dynamic_spec, SIZE)._solver.size1_in("p")
     assert dynamic == static + inner + DEFAULTS["max_dynamic_obstacles"] * PERSON_FIELDS
     with pytest.raises(ValueError, match="without slots"):
         far = np.full((inner, k, 2), 1e3)
-        band_problem(planner.spec, SIZE).solve(straight_band(), (0.0, 0.0), True, far, np.zeros((inner, 2)),
+        BandProblem(planner.spec, SIZE).solve(straight_band(), (0.0, 0.0), True, far, np.zeros((inner, 2)),
                                                np.zeros(inner), np.zeros((1, PERSON_FIELDS)))
 
 

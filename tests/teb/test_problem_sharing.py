@@ -12,7 +12,7 @@ from lpbench_core.robot import RobotModel
 from lpbench_teb.band import Band
 from lpbench_teb.config import DEFAULTS
 from lpbench_teb.plugin import make_teb
-from lpbench_teb.problem import ProblemSpec, Solution, band_problem, built_solver
+from lpbench_teb.problem import BandProblem, ProblemSpec, Solution, built_solver
 
 SIZE = 12
 """Poses per band (a size no other test builds with these settings)."""
@@ -27,7 +27,7 @@ def solve(spec: ProblemSpec) -> Solution:
     band = Band(np.linspace([0.0, 0.0, 0.0], [3.0, 0.0, 0.0], SIZE), np.full(SIZE - 1, 0.3))
     inner = SIZE - 2
     obstacles = np.broadcast_to([1.5, 0.3], (inner, spec.obstacles_per_pose, 2)).copy()
-    return band_problem(spec, SIZE).solve(band, (0.0, 0.0), True, obstacles, np.zeros((inner, 2)), np.zeros(inner))
+    return BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, obstacles, np.zeros((inner, 2)), np.zeros(inner))
 
 
 def bits(solution: Solution) -> tuple[bytes, bytes, float, int]:
