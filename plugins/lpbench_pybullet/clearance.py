@@ -140,7 +140,8 @@ def _in_base(poses: FloatArray, points: FloatArray) -> FloatArray:
 
 class NearestObstacle:
     """Distance (m) from the footprint to the nearest obstacle of a world: polygons that stand still (N, M,
-    2; ``map``), given once, and moving polygons and circles, given per call.
+    2; ``map``), given once, and moving polygons and circles, given per call where they are at each pose's
+    time.
 
     Only the static polygons that can be the nearest are measured with :meth:`FootprintClearance.to_polygons_at`.
     They are found per :data:`CELL` square the footprint's ``centre`` is in, the first time it is there:
@@ -159,11 +160,6 @@ class NearestObstacle:
         self.static_polygons = np.asarray(static_polygons, dtype=float)
         self._half_diagonal = CELL / math.sqrt(2.0)
         self._cells: dict[tuple[int, int], tuple[FloatArray, bool]] = {}
-
-    def distance(self, pose: Pose2D, moving_polygons: FloatArray, centres: FloatArray, radii: FloatArray) -> float:
-        """Distance (m) from the footprint at ``pose`` to the nearest obstacle, with the moving polygons (N, M,
-        2) and the circles (centres (N, 2), radii (N,)) where they are now, all in ``map``; inf if none."""
-        return float(self.distances(_poses(pose), moving_polygons[None], centres, radii)[0])
 
     def distances(self, poses: FloatArray, moving_polygons: FloatArray, centres: FloatArray,
                   radii: FloatArray) -> FloatArray:

@@ -113,20 +113,21 @@ def test_distance_to_a_circle_is_never_negative_and_zero_only_in_contact(footpri
     st.lists(st.builds(Pose2D, st.floats(-5.0, 5.0), st.floats(-5.0, 5.0), angles), min_size=1, max_size=6),
 )
 def test_nearest_obstacle_is_the_nearest_of_them_all(footprint, standing, walking, cylinders, visits):
-    """The recorder's clearance of a world: the culled search per floor square, robot pose after robot pose,
-    against measuring every obstacle independently."""
+    """The recorder's clearance of a world: the culled search per floor square, for the robot's poses all at
+    once as after a trial, against measuring every obstacle independently."""
     static = np.array([box(*b) for b in standing]).reshape(-1, 4, 2)
     moving = np.array([box(*b) for b in walking]).reshape(-1, 4, 2)
     centres, radii = np.array([c[:2] for c in cylinders]).reshape(-1, 2), np.array([c[2] for c in cylinders])
     nearest = NearestObstacle(FootprintClearance(footprint.vertices), static)
-    for pose in visits:
+    poses = np.array([[pose.x, pose.y, pose.yaw] for pose in visits])
+    measured = nearest.distances(poses, np.broadcast_to(moving, (len(visits), *moving.shape)), centres, radii)
+    for pose, distance in zip(visits, measured.tolist()):
         outline = footprint.at(pose)
         apart = min(
             [separation(outline, polygon) for polygon in (*static, *moving)]
             + [separation(outline, c[None]) - r for c, r in zip(centres, radii)],
             default=math.inf,
         )
-        distance = nearest.distance(pose, moving, centres, radii)
         if math.isinf(apart):
             assert distance == math.inf
         else:
