@@ -9,6 +9,7 @@ sim time (s) since the simulator was loaded; positions are in ``map`` (m).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
@@ -187,7 +188,7 @@ class TraceRecorder:
     def fill_clearances(self, clearances: Callable[[FloatArray, FloatArray], FloatArray]) -> None:
         """Give the samples recorded with a NaN clearance theirs from ``clearances(t, poses)``: their times
         (S,) s and base poses (S, 3: x, y, yaw in ``map``) in, (S,) m out, all in one call."""
-        missing = [k for k, row in enumerate(self._samples) if row[_CLEARANCE] != row[_CLEARANCE]]  # NaN
+        missing = [k for k, row in enumerate(self._samples) if math.isnan(row[_CLEARANCE])]
         if not missing:
             return
         rows = np.array([self._samples[k][:4] for k in missing])
