@@ -48,8 +48,9 @@ def test_a_trial_runs_in_a_generated_world(generated: Path):
 
 def test_campaign_workers_load_the_folder(generated: Path, tmp_path: Path):
     campaign = tmp_path / "barn.yaml"
+    # 5 s of sim time each: the workers must load the folder's worlds, not reach their goals
     campaign.write_text("name: two-barns\ntrials: 1\nscenarios:\n  - {world: barn_0000}\n  - {world: barn_0002}\n"
-                        "planners:\n  dwb: {plugin: dwb}\n")
+                        "planners:\n  dwb: {plugin: dwb}\nsettings:\n  timeout: 5\n")
     proc = lpbench("run", str(campaign), "--worlds", str(generated), "--out", str(tmp_path / "out"), "--workers", "2",
                    "--no-report")
     assert proc.returncode == 0, proc.stderr
