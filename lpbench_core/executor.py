@@ -9,7 +9,7 @@ import functools
 import logging
 import os
 import time
-from concurrent.futures import CancelledError, Future, ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Protocol
 
@@ -23,6 +23,10 @@ from .workers import Lost, WorkerPool
 from .world_folders import folders_of
 
 DEFAULT_TRIAL_LIMIT_S = 900.0
+SIGNAL_CHECK_S = 0.2
+"""Longest spell (s) the main thread waits for trials before it looks at the signals it got. Python acts on
+a signal in the main thread, between bytecodes: a Ctrl-C that lands just before the thread blocks in an
+untimed wait is noted but not acted on until the wait ends, which for a hanging trial is never."""
 
 
 class Executor(Protocol):
@@ -63,8 +67,12 @@ class LocalExecutor:
         futures: dict[Future[TrialResult | Lost], PlannedTrial] = {
             self._threads.submit(self._processes.run, job, limit_s): planned for planned, job in jobs
         }
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        order = {future: k for k, future in enumerate(futures)}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=SIGNAL_CHECK_S, return_when=FIRST_COMPLETED)
+            for future in sorted(done, key=order.__getitem__):
+                yield futures[future], future.result()
 
     def close(self) -> None:
         """Cancel the jobs not started and kill every trial process."""

@@ -4,10 +4,12 @@ process ran a trial."""
 
 from __future__ import annotations
 
+import _thread
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -219,6 +221,36 @@ def start_hanging_run(tmp_path: Path) -> tuple[subprocess.Popen[bytes], set[int]
     except BaseException:
         os.killpg(proc.pid, signal.SIGKILL)
         raise
+
+
+def test_a_ctrl_c_noted_while_the_main_thread_waits_still_stops_the_results(registry):
+    """A SIGINT that lands just before the main thread starts waiting for a trial is noted by Python's C
+    handler without interrupting the wait; ``_thread.interrupt_main`` notes one in just that way. The
+    results must still stop at once, not when the hanging trial ends (here: when the watchdog closes the
+    executor after the generous limit)."""
+    jobs = [job(t) for t in trials_of(registry, ("hang",)).values()]
+    executor = LocalExecutor(1)
+    watchdog = threading.Timer(20.0, executor.close)
+    interrupted: list[float] = []
+
+    def interrupt() -> None:
+        wait_for_workers(os.getpid(), 1)
+        time.sleep(0.5)  # the main thread is waiting for the trial by now
+        interrupted.append(time.monotonic())
+        _thread.interrupt_main()
+
+    helper = threading.Thread(target=interrupt, daemon=True)
+    try:
+        watchdog.start()
+        helper.start()
+        with pytest.raises(KeyboardInterrupt):
+            for _ in executor.results(jobs, GENEROUS_LIMIT_S):
+                pass
+        stopped = time.monotonic()
+    finally:
+        watchdog.cancel()
+        executor.close()
+    assert stopped - interrupted[0] < 10.0
 
 
 @pytest.mark.parametrize("to_group", [True, False], ids=["ctrl-c", "parent-alone"])
