@@ -1,7 +1,8 @@
 # Among people: the three worlds' crowd variants, whose pedestrians walk by the social force model and
 # react to the robot (docs/worlds.md, People). DWB sees people in its scans only, as nav2's does; TEB
-# also gets them as tracked obstacles (position, velocity and radius, with seeded tracker errors) and
-# predicts them along its band, as teb_local_planner's dynamic obstacles; teb-scan is TEB without them.
+# also gets those its lasers see as tracked obstacles (position, velocity and radius, with seeded tracker
+# errors) and predicts them along its band, as teb_local_planner's dynamic obstacles; teb-scan is TEB
+# without them.
 # The social metrics are in docs/metrics.md, Among people. Run with
 # `lpbench run campaigns/crowd.yaml --out crowd`.
 name: crowd

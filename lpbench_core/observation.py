@@ -45,8 +45,9 @@ class Observation:
 
     ``pose`` is the localised base pose in ``map`` (as AMCL would give it: truth plus seeded noise);
     ``velocity`` is the wheel-odometry twist in ``base_link``; ``odom_pose`` the integrated odometry in
-    ``odom`` (it drifts); ``arm_joints`` the measured arm angles (rad); ``people`` the tracked people
-    (run setting ``track_people``; ``None`` when off or in a world without people).
+    ``odom`` (it drifts); ``arm_joints`` the measured arm angles (rad); ``people`` the people a tracker
+    reports, those the lasers see (run setting ``track_people``; ``None`` when off or in a world without
+    people).
     """
 
     t: float

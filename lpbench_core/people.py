@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from .geometry import FloatArray
 
@@ -99,22 +100,67 @@ class PeopleTracks:
         return len(self.names)
 
 
+TRACK_GATE = 0.1
+"""m beyond a person's radius within which a scan return counts as on them: a return lies on the disc's
+edge, off it by the range noise (a few cm)."""
+
+TRACK_MIN_RETURNS = 3
+"""Scan returns that must lie on a person for the tracker to see them: a leg or body detector needs a few
+points of an outline (a person of 0.25 m radius 10 m off meets 5 rays of a 0.5-degree scanner)."""
+TRACK_MEMORY = 1.0
+"""s a person stays tracked after the scans last saw them, as a tracker coasts through a short occlusion."""
+
 TRACK_STREAM = 0x5452434B
 """Mixed with the trial's seed into the tracker's noise ("TRCK"), a stream apart from every other."""
 
 
 class PeopleTracker:
-    """Tracked people from the true ones, with seeded Gaussian errors: ``noise_xy`` m on each coordinate of
-    a position, ``noise_v`` m/s on each of a velocity; the radius is given as it is."""
+    """The people a laser-based tracker reports, from the true ones and the scan returns.
 
-    def __init__(self, seed: int, noise_xy: float, noise_v: float) -> None:
+    A person is *seen* when at least ``min_returns`` returns lie on their disc (within their radius plus
+    :data:`TRACK_GATE` of their centre), so nobody is tracked through a wall or out of the lasers' range.
+    A seen person is reported where they are, with seeded Gaussian errors of ``noise_xy`` m on each
+    coordinate of the position and ``noise_v`` m/s on each of the velocity; the radius as it is. A person
+    no longer seen stays reported for ``memory`` s after the last sighting, walked on from where they were
+    then at the velocity then reported (a tracker's constant-velocity prediction), and is dropped after.
+    """
+
+    def __init__(self, seed: int, noise_xy: float, noise_v: float, min_returns: int = TRACK_MIN_RETURNS,
+                 memory: float = TRACK_MEMORY) -> None:
         self.rng = np.random.default_rng([seed, TRACK_STREAM])
         self.noise_xy, self.noise_v = noise_xy, noise_v
+        self.min_returns, self.memory = min_returns, memory
+        self._seen_t: FloatArray | None = None  # per person: when the scans last saw them (s), -inf for never
+        self._seen_xy: FloatArray = np.empty((0, 2))  # per person: the position (m) and velocity (m/s)
+        self._seen_v: FloatArray = np.empty((0, 2))  # reported then, in map
 
-    def track(self, people: PeopleState) -> TrackedPeople:
+    def track(self, people: PeopleState, t: float, returns: FloatArray) -> TrackedPeople:
+        """The people reported at time ``t`` (s), with ``returns`` the (N, 2) scan returns in ``map`` then."""
         shape = people.xy.shape
-        return TrackedPeople(people.names, people.xy + self.noise_xy * self.rng.standard_normal(shape),
-                             people.velocity + self.noise_v * self.rng.standard_normal(shape), people.radius.copy())
+        xy = people.xy + self.noise_xy * self.rng.standard_normal(shape)  # drawn for all, seen or not, so
+        velocity = people.velocity + self.noise_v * self.rng.standard_normal(shape)  # the stream is the trial's
+        if self._seen_t is None:
+            self._seen_t = np.full(len(people.names), -np.inf)
+            self._seen_xy, self._seen_v = np.zeros(shape), np.zeros(shape)
+        seen = returns_on_discs(returns, people.xy, people.radius + TRACK_GATE) >= self.min_returns
+        self._seen_t[seen], self._seen_xy[seen], self._seen_v[seen] = t, xy[seen], velocity[seen]
+        held = ~seen & (t - self._seen_t <= self.memory)
+        xy[held] = self._seen_xy[held] + (t - self._seen_t[held])[:, None] * self._seen_v[held]
+        velocity[held] = self._seen_v[held]
+        reported = np.flatnonzero(seen | held)
+        return TrackedPeople(tuple(people.names[i] for i in reported), xy[reported], velocity[reported],
+                             people.radius[reported].copy())
+
+
+def returns_on_discs(returns: FloatArray, centres: FloatArray, radii: FloatArray) -> NDArray[np.intp]:
+    """(P,) how many of the (N, 2) ``returns`` lie on each disc of the (P, 2) ``centres`` and (P,) ``radii``
+    (m): a return counts for the nearest centre, when within that disc's radius of it."""
+    if len(centres) == 0 or len(returns) == 0:
+        return np.zeros(len(centres), dtype=np.intp)
+    distance, nearest = cKDTree(centres).query(returns, distance_upper_bound=float(radii.max()))
+    on = np.isfinite(distance)
+    on[on] = distance[on] <= radii[nearest[on]]
+    return np.bincount(nearest[on], minlength=len(centres))
 
 
 def robot_velocity(yaw: FloatArray | float, vx: FloatArray | float) -> FloatArray:

@@ -100,6 +100,7 @@ class TrialLoop:
         self._map_outlines: np.ndarray | None = None
         self._touching: np.ndarray | None = None  # which people the robot touched at the last sample
         self.people: PeopleState | None = None  # the people at the last sample
+        self.true_pose = start  # the base's true pose at the last sample
         self.tracker = PeopleTracker(seed, settings.track_noise_xy, settings.track_noise_v) if settings.track_people \
             else None
 
@@ -228,6 +229,7 @@ class TrialLoop:
             self.sim.step(1.0 / self.settings.record_rate)
             gt = self.sim.ground_truth()
             self.recorder.sample(gt)
+            self.true_pose = gt.pose
             if gt.contact:
                 raise TrialEnded(Outcome.COLLISION, f"collided with {gt.contact} at t={gt.t:.2f} s")
             if gt.people is not None:
@@ -236,10 +238,13 @@ class TrialLoop:
         return gt
 
     def observe(self) -> Observation:
-        """What the robot observes now, with the tracked people when the run tracks them."""
+        """What the robot observes now, with the tracked people when the run tracks them (the tracker sees
+        the people the scan returns fall on, placed in ``map`` by the true pose of the last sample, taken
+        at this instant)."""
         obs = self.sim.observe()
         if self.tracker is not None and self.people is not None:
-            obs = dataclasses.replace(obs, people=self.tracker.track(self.people))
+            returns = self.true_pose.transform_points(obs.scan_points())
+            obs = dataclasses.replace(obs, people=self.tracker.track(self.people, obs.t, returns))
         return obs
 
     def check_people(self, gt: GroundTruth) -> None:
@@ -313,7 +318,7 @@ class TrialLoop:
         s = self.settings
         first = self.sim.ground_truth()
         self.recorder.sample(first)
-        self.people = first.people
+        self.people, self.true_pose = first.people, first.pose
         obs = self.observe()
         try:
             self.plan_initial(obs)

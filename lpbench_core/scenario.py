@@ -52,9 +52,11 @@ class RunSettings:
       is charged as command delay), or a fixed delay in seconds. Delays are rounded up to the record period.
     - ``trace_rate``: scans and local plans recorded per second of the control loop (at most one per
       cycle), for the trial page and the export; 0 records none. They change no outcome and no metric.
-    - ``track_people``: give planners the people around them as a tracker would (``Observation.people``:
-      each person's position, velocity and radius in ``map``, with seeded Gaussian errors of
-      ``track_noise_xy`` m and ``track_noise_v`` m/s); off, planners see people in their scans only.
+    - ``track_people``: give planners the people their lasers see, as a laser-based tracker would
+      (``Observation.people``: each person's position, velocity and radius in ``map``, with seeded
+      Gaussian errors of ``track_noise_xy`` m and ``track_noise_v`` m/s; a person stays tracked for a
+      second after the scans last saw them: :class:`~lpbench_core.people.PeopleTracker`); off, planners
+      see people in their scans only.
     """
 
     control_rate: float = 20.0
@@ -143,7 +145,7 @@ SETTINGS = Fields({
     "latency": Key(Either((Text(choices=("lockstep", "measured")), NON_NEGATIVE)),
                    "lockstep, measured, or s of command delay"),
     "trace_rate": Key(NON_NEGATIVE, "Hz, scans and local plans kept in the trace; 0 for none"),
-    "track_people": Key(Flag(), "planners get the people as a tracker gives them (Observation.people)"),
+    "track_people": Key(Flag(), "planners get the people their lasers see, as a tracker would (Observation.people)"),
     "track_noise_xy": Key(NON_NEGATIVE, "m, standard deviation of a tracked person's position"),
     "track_noise_v": Key(NON_NEGATIVE, "m/s, standard deviation of a tracked person's velocity"),
 }, what="a mapping of run settings")

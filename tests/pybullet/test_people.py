@@ -81,8 +81,24 @@ class Standing:
         return {}
 
 
-def loop(sim, robot: RobotModel) -> TrialLoop:
-    return TrialLoop(sim, None, Standing(), Pose2D(0.0, 0.0), Pose2D(10.0, 0.0), RunSettings(), 0, 0, robot)
+def loop(sim, robot: RobotModel, settings: RunSettings | None = None) -> TrialLoop:
+    return TrialLoop(sim, None, Standing(), Pose2D(0.0, 0.0), Pose2D(10.0, 0.0), settings or RunSettings(), 0, 0,
+                     robot)
+
+
+def test_the_tracker_gives_the_planner_the_person_in_view_and_not_the_one_behind_a_wall(simulate, robot):
+    wall = {"id": "wall", "center": [3.0, 0.0], "size": [0.2, 4.0, 1.0]}
+    hidden, seen = standing(5.0), standing(1.5, 2.5)
+    world = make_world(wall, variants={"people": {"description": "people", "people": [
+        hidden | {"id": "hidden"}, seen | {"id": "seen"}]}})
+    sim = simulate(world, variant="people", **QUIET)
+    trial = loop(sim, robot, RunSettings(track_people=True, track_noise_xy=0.0, track_noise_v=0.0))
+    trial.step_cycle()
+    truth = sim.ground_truth().people
+    assert truth.names == ("hidden_0", "seen_0")  # both stand in the world
+    tracked = trial.observe().people
+    assert tracked is not None and tracked.names == ("seen_0",)
+    np.testing.assert_allclose(tracked.xy, truth.xy[1:], atol=1e-6)
 
 
 def test_running_into_a_person_ends_the_trial(simulate, robot: RobotModel):
