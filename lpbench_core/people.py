@@ -137,8 +137,9 @@ class PeopleTracker:
     def track(self, people: PeopleState, t: float, returns: FloatArray) -> TrackedPeople:
         """The people reported at time ``t`` (s), with ``returns`` the (N, 2) scan returns in ``map`` then."""
         shape = people.xy.shape
-        xy = people.xy + self.noise_xy * self.rng.standard_normal(shape)  # drawn for all, seen or not, so
-        velocity = people.velocity + self.noise_v * self.rng.standard_normal(shape)  # the stream is the trial's
+        # errors for everyone, seen or not: one person's do not depend on who else is hidden
+        xy = people.xy + self.noise_xy * self.rng.standard_normal(shape)
+        velocity = people.velocity + self.noise_v * self.rng.standard_normal(shape)
         if self._seen_t is None:
             self._seen_t = np.full(len(people.names), -np.inf)
             self._seen_xy, self._seen_v = np.zeros(shape), np.zeros(shape)
@@ -149,7 +150,7 @@ class PeopleTracker:
         velocity[held] = self._seen_v[held]
         reported = np.flatnonzero(seen | held)
         return TrackedPeople(tuple(people.names[i] for i in reported), xy[reported], velocity[reported],
-                             people.radius[reported].copy())
+                             people.radius[reported])
 
 
 def returns_on_discs(returns: FloatArray, centres: FloatArray, radii: FloatArray) -> NDArray[np.intp]:
