@@ -24,7 +24,7 @@ from .interfaces import GlobalPlanner, LocalPlanner, Metric, Simulator
 from .maps import KnownMap
 from .observation import GroundTruth, Observation
 from .outcome import Outcome, TrialOutcome
-from .people import PeopleState, PeopleTracker, robot_caused, robot_velocity
+from .people import PeopleTracker, robot_caused, robot_velocity
 from .provenance import component_origins, package_versions, trial_versions
 from .recoveries import MOTION_STEP, RecoveryRecord, run_recovery
 from .registry import Registry, kind_label
@@ -99,8 +99,7 @@ class TrialLoop:
         self.pending: deque[tuple[float, Twist]] = deque()
         self._map_outlines: np.ndarray | None = None
         self._touching: np.ndarray | None = None  # which people the robot touched at the last sample
-        self.people: PeopleState | None = None  # the people at the last sample
-        self.true_pose = start  # the base's true pose at the last sample
+        self.last: GroundTruth | None = None  # the last sample
         self.tracker = PeopleTracker(seed, settings.track_noise_xy, settings.track_noise_v) if settings.track_people \
             else None
 
@@ -229,22 +228,22 @@ class TrialLoop:
             self.sim.step(1.0 / self.settings.record_rate)
             gt = self.sim.ground_truth()
             self.recorder.sample(gt)
-            self.true_pose = gt.pose
+            self.last = gt
             if gt.contact:
                 raise TrialEnded(Outcome.COLLISION, f"collided with {gt.contact} at t={gt.t:.2f} s")
             if gt.people is not None:
-                self.people = gt.people
                 self.check_people(gt)
         return gt
 
     def observe(self) -> Observation:
         """What the robot observes now, with the tracked people when the run tracks them (the tracker sees
-        the people the scan returns fall on, placed in ``map`` by the true pose of the last sample, taken
-        at this instant)."""
+        the people of the last sample, taken at this instant, that the scan returns fall on, placed in
+        ``map`` by that sample's true pose)."""
         obs = self.sim.observe()
-        if self.tracker is not None and self.people is not None:
-            returns = self.true_pose.transform_points(obs.scan_points())
-            obs = dataclasses.replace(obs, people=self.tracker.track(self.people, obs.t, returns))
+        last = self.last
+        if self.tracker is not None and last is not None and last.people is not None:
+            returns = last.pose.transform_points(obs.scan_points())
+            obs = dataclasses.replace(obs, people=self.tracker.track(last.people, obs.t, returns))
         return obs
 
     def check_people(self, gt: GroundTruth) -> None:
@@ -318,7 +317,7 @@ class TrialLoop:
         s = self.settings
         first = self.sim.ground_truth()
         self.recorder.sample(first)
-        self.people, self.true_pose = first.people, first.pose
+        self.last = first
         obs = self.observe()
         try:
             self.plan_initial(obs)
