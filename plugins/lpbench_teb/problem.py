@@ -309,6 +309,7 @@ def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
     options = {
         "print_time": False,
         "error_on_fail": False,
+        "calc_lam_p": False,  # the multipliers of the parameters: a gradient evaluation per solve, never read
         "ipopt": {
             "print_level": 0,
             "sb": "yes",
