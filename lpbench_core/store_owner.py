@@ -1,10 +1,10 @@
 """What a results store holds: the trials of one campaign, or single trials (``lpbench trial --out``).
 
 A store belongs to the campaign that first stores trials in it, known by its name and a fingerprint of
-its resolved trials (each trial's key and scenario), so the same campaign file run again matches and a
-changed one does not. Another campaign, or single trials, are refused; ``--extend`` adds planners,
-scenarios and trials to the stored campaign: same name, and every stored trial still planned, with
-the scenario it ran.
+its resolved trials (each trial's key and scenario, less what is at its default), so the same campaign
+file run again matches, also under a later lpbench that has added settings, and a changed one does not.
+Another campaign, or single trials, are refused; ``--extend`` adds planners, scenarios and trials to the
+stored campaign: same name, and every stored trial still planned, with the scenario it ran.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Any, Mapping
 
 from .campaign import Campaign
 from .errors import UserError
-from .scenario import Scenario
+from .scenario import ComponentConfig, Scenario
 
 CAMPAIGN = "campaign"
 TRIALS = "trials"
@@ -51,12 +51,19 @@ class Claim:
 
     owner: Owner
     planned: Mapping[str, Any] = field(default_factory=dict)
+    full_fingerprint: str | None = None
+    """The sha256 of every field and setting, defaults included: the fingerprint stores recorded before it
+    left defaults out. A store that recorded it still resumes."""
 
     @classmethod
     def of_campaign(cls, campaign: Campaign) -> Claim:
         planned = {t.key: stored_form(t.scenario) for t in campaign.trials}
-        text = json.dumps({"name": campaign.name, "trials": planned}, sort_keys=True)
-        return cls(Owner(CAMPAIGN, campaign.name, hashlib.sha256(text.encode()).hexdigest()), planned)
+        owner = Owner(CAMPAIGN, campaign.name, fingerprint(campaign.name, planned))
+        return cls(owner, planned, _digest(campaign.name, planned))
+
+    def accepts(self, fingerprint: str | None) -> bool:
+        """Whether ``fingerprint`` is this claim's campaign's, with defaults left out or not."""
+        return fingerprint is not None and fingerprint in (self.owner.fingerprint, self.full_fingerprint)
 
 
 SINGLE_TRIALS = Claim(Owner(TRIALS, "trial"))
@@ -65,6 +72,33 @@ SINGLE_TRIALS = Claim(Owner(TRIALS, "trial"))
 def stored_form(scenario: Scenario) -> Any:
     """``scenario`` as the store holds it (its JSON, read back), so a planned and a stored one compare."""
     return json.loads(json.dumps(scenario.to_dict()))
+
+
+_DEFAULT = stored_form(Scenario(world="", variant="", local_planner=ComponentConfig("")))
+
+
+def fingerprint(name: str, planned: Mapping[str, Any]) -> str:
+    """The fingerprint of campaign ``name`` with ``planned`` trials (key -> scenario as stored): the sha256
+    of each scenario without the fields and settings that hold their defaults. A setting a later lpbench
+    adds takes its default in every trial stored before, so it leaves the fingerprint as it was."""
+    return _digest(name, {key: _without_defaults(scenario) for key, scenario in planned.items()})
+
+
+def _without_defaults(scenario: Any) -> Any:
+    if not isinstance(scenario, dict):
+        return scenario
+    kept = {k: v for k, v in scenario.items() if k != "settings" and (k not in _DEFAULT or v != _DEFAULT[k])}
+    settings = scenario.get("settings", {})
+    if isinstance(settings, dict):
+        defaults = _DEFAULT["settings"]
+        settings = {k: v for k, v in settings.items() if k not in defaults or v != defaults[k]}
+    if settings:
+        kept["settings"] = settings
+    return kept
+
+
+def _digest(name: str, trials: Mapping[str, Any]) -> str:
+    return hashlib.sha256(json.dumps({"name": name, "trials": trials}, sort_keys=True).encode()).hexdigest()
 
 
 def current_form(stored: Any) -> Any:
@@ -89,13 +123,14 @@ def recorded_owner(info: Mapping[str, str], has_trials: bool) -> Owner | None:
 def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], claim: Claim, extend: bool) -> None:
     """Refuse (:class:`UserError`) ``claim`` on a store that holds ``stored_trials`` (key -> scenario) of
     ``stored``, unless they are its own, or ``extend`` asks to add to them. A store without trials is
-    anyone's: nothing in it is lost."""
+    anyone's: nothing in it is lost. A campaign's own stored trials are checked one by one even when
+    the fingerprint matches: a default changed since they ran would leave it as it was."""
     wanted = claim.owner
-    if stored is None or not stored_trials or stored == wanted:
+    if stored is None or not stored_trials or (stored == wanted and stored.kind == TRIALS):
         return
     if stored.kind != wanted.kind:
         raise UserError(f"{where} holds {stored.describe()}, not {wanted.describe()}; choose another --out")
-    if stored.fingerprint is not None and not extend:
+    if stored.fingerprint is not None and not extend and not claim.accepts(stored.fingerprint):
         raise UserError(f"{where} holds {stored.describe()}, not this {wanted.describe()}; choose another --out, "
                         "or pass --extend to add this campaign's planners, scenarios and trials to it")
     if stored.name != wanted.name:
@@ -105,6 +140,17 @@ def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], cl
         if key not in claim.planned:
             raise UserError(f"{where} holds trial {key!r}, which campaign {wanted.name!r} no longer plans; "
                             "a campaign may add planners, scenarios and trials, not drop them")
-        if claim.planned[key] != current_form(scenario):
+        ran = current_form(scenario)
+        if claim.planned[key] != ran:
             raise UserError(f"{where} holds trial {key!r} as it ran, and campaign {wanted.name!r} now plans it "
-                            "otherwise (seed, parameters or settings); choose another --out")
+                            f"otherwise ({_difference(ran, claim.planned[key])}); choose another --out")
+
+
+def _difference(ran: Any, planned: Any, path: str = "") -> str:
+    """Where two scenarios as stored first differ, with both values: ``settings.timeout: 300 as it ran,
+    120 now``."""
+    if isinstance(ran, dict) and isinstance(planned, dict):
+        for key in sorted(set(ran) | set(planned)):
+            if ran.get(key) != planned.get(key):
+                return _difference(ran.get(key), planned.get(key), f"{path}{key}.")
+    return f"{path[:-1]}: {json.dumps(ran)} as it ran, {json.dumps(planned)} now"

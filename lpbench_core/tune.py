@@ -116,13 +116,16 @@ class TuneSetup:
                             for n, params in sorted(candidates.items())}
         return parse_campaign(spec, registry, self.source)
 
-    def identity(self, registry: Registry) -> dict[str, Any]:
-        """What a resumed tune must share with the stored one, as JSON: the campaign's fingerprint with the
-        base as its planner, the planner, the space, the objective and the seed."""
-        fingerprint = Claim.of_campaign(self.campaign(registry, {0: self.base})).owner.fingerprint
-        return json.loads(json.dumps({"campaign": fingerprint, "planner": self.planner, "plugin": self.plugin,
-                                      "space": self.space.to_json(), "objective": self.objective.name,
-                                      "seed": self.seed}))
+    def claim(self, registry: Registry) -> Claim:
+        """The store claim of the campaign with the base as its planner: its fingerprint names the campaign."""
+        return Claim.of_campaign(self.campaign(registry, {0: self.base}))
+
+    def identity(self, claim: Claim) -> dict[str, Any]:
+        """What a resumed tune must share with the stored one, as JSON: the fingerprint of the campaign's
+        ``claim``, the planner, the space, the objective and the seed."""
+        return json.loads(json.dumps({"campaign": claim.owner.fingerprint, "planner": self.planner,
+                                      "plugin": self.plugin, "space": self.space.to_json(),
+                                      "objective": self.objective.name, "seed": self.seed}))
 
 
 def _objective(registry: Registry, campaign: Campaign, name: str) -> MetricValue:
@@ -395,15 +398,18 @@ def _open_study(setup: TuneSetup, registry: Registry, out: Path) -> optuna.Study
     if others:
         raise UserError(f"{out / STUDY_DB} holds the tune {others[0]!r}, not {setup.study_name!r} (campaign/planner); "
                         "choose another --out")
-    identity = setup.identity(registry)
+    claim = setup.claim(registry)
+    identity = setup.identity(claim)
     study = optuna.create_study(storage=storage, study_name=setup.study_name, direction=setup.direction,
                                 load_if_exists=True)
     stored = study.user_attrs.get("setup")
+    if stored is not None and claim.accepts(stored.get("campaign")):
+        stored = {**stored, "campaign": identity["campaign"]}  # or the fingerprint with the defaults in it
     if stored is not None and stored != identity:
         changed = [k for k in identity if stored.get(k) != identity[k]]
         raise UserError(f"{out} holds a tune of {setup.study_name!r} with another {', '.join(changed)}; rerun it as "
                         "it was to resume it, or choose another --out")
-    if stored is None:
+    if study.user_attrs.get("setup") != identity:
         study.set_user_attr("setup", identity)
     if not study.trials:
         study.enqueue_trial(setup.enqueued, user_attrs={"base": True})

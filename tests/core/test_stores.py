@@ -29,11 +29,13 @@ import pytest
 import yaml
 
 from lpbench_core import results
+from lpbench_core.campaign import load_campaign
 from lpbench_core.errors import UserError
 from lpbench_core.registry import Registry
 from lpbench_core.results import ResultsStore, TrialRecord
 from lpbench_core.runner import run_trial
 from lpbench_core.store_lock import WriterLock
+from lpbench_core.store_owner import Claim
 
 from .fakes import FAKE
 from .test_runner import scenario
@@ -293,6 +295,21 @@ def test_a_store_written_before_owners_were_recorded_is_known_by_its_trials(stor
     assert set(stored_keys(folder)) == planned_keys(path)
     with results.open(folder) as store:
         assert store.info()["owner"]["name"] == "stores"
+
+
+def test_a_store_fingerprinted_with_the_defaults_in_it_resumes_and_takes_the_fingerprint_without(stored):
+    path, folder = stored
+    claim = Claim.of_campaign(load_campaign(path, Registry.load([FAKE], autoload=False)))
+    with contextlib.closing(sqlite3.connect(folder / "results.db")) as conn, conn:
+        conn.execute("PRAGMA foreign_keys = ON")
+        conn.execute("UPDATE info SET value = ? WHERE key = 'owner'",
+                     (json.dumps({"kind": "campaign", "name": "stores", "fingerprint": claim.full_fingerprint}),))
+        conn.execute("DELETE FROM trials WHERE key = 'A|ok#1'")  # as a run cut short leaves it
+    resumed = ok(lpbench("run", path, "--out", folder, "--resume", "--no-report", *PLUGINS))
+    assert "1 trials run (0 did not succeed), 1 already stored" in resumed.stderr
+    with results.open(folder) as store:
+        assert store.info()["owner"]["fingerprint"] == claim.owner.fingerprint
+        assert sorted(store.trials.key) == ["A|ok#0", "A|ok#1"]
 
 
 # One writer at a time ----------------------------------------------------------------------------------

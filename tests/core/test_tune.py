@@ -271,6 +271,22 @@ def test_a_candidate_interrupted_midway_is_finished_from_its_stored_trials(tmp_p
     assert all(c.finished and c.trials == 2 for c in summary.candidates)
 
 
+def test_a_tune_whose_study_holds_the_fingerprint_with_defaults_in_it_resumes(tmp_path, registry):
+    paths = files(tmp_path)
+    out = tmp_path / "out"
+    tune(registry, paths, out, 2)
+    setup = prepare(paths[0], registry, "go", paths[1], "time_taken", 0, 3)
+    claim = setup.claim(registry)
+    study = optuna.load_study(study_name=setup.study_name, storage=f"sqlite:///{out / 'study.db'}")
+    assert study.user_attrs["setup"]["campaign"] == claim.owner.fingerprint
+    study.set_user_attr("setup", {**study.user_attrs["setup"], "campaign": claim.full_fingerprint})
+    resumed = Counting(registry)
+    summary = tune(registry, paths, out, 3, resumed)
+    assert sorted(resumed.ran) == ["A|go@2#0", "A|go@2#1"] and len(summary.candidates) == 3
+    study = optuna.load_study(study_name=setup.study_name, storage=f"sqlite:///{out / 'study.db'}")
+    assert study.user_attrs["setup"]["campaign"] == claim.owner.fingerprint
+
+
 def test_a_candidate_interrupted_while_drawing_draws_what_it_would_have_drawn(tmp_path, registry):
     paths = files(tmp_path)
     tune(registry, paths, tmp_path / "out", 2)
