@@ -140,10 +140,10 @@ def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], cl
         if key not in claim.planned:
             raise UserError(f"{where} holds trial {key!r}, which campaign {wanted.name!r} no longer plans; "
                             "a campaign may add planners, scenarios and trials, not drop them")
-        ran = current_form(scenario)
-        if claim.planned[key] != ran:
+        planned = claim.planned[key]
+        if scenario != planned and (ran := current_form(scenario)) != planned:  # read it only when it differs
             raise UserError(f"{where} holds trial {key!r} as it ran, and campaign {wanted.name!r} now plans it "
-                            f"otherwise ({_difference(ran, claim.planned[key])}); choose another --out")
+                            f"otherwise ({_difference(ran, planned)}); choose another --out")
 
 
 def _difference(ran: Any, planned: Any, path: str = "") -> str:
