@@ -25,8 +25,9 @@ and it is optionally simplified (diff drive: vertex shortcuts, then corner cuts 
 ``smoothing_margin`` off obstacles; otherwise OMPL's simplifier). Paths are resampled every
 ``waypoint_spacing`` metres; the first pose is the start and the last the goal. A diff drive drives
 forwards; only where no forward path is found is one searched that may drive straight stretches backwards
-(``allow_reversing``), so a path reverses only where it must. A start with no room to turn on the spot
-fails at once, so that the runner can back the robot up first.
+(``allow_reversing``), so a path reverses only where it must. A start where the grown footprint has no
+room to turn on the spot is planned from with ``min_safety_margin``, as a narrow passage is; where even
+that footprint cannot turn, the plan fails at once, so that the runner can back the robot up first.
 
 Reproducibility: the route is a deterministic function of the map, the start and the goal. Each OMPL
 search seeds OMPL's random generators before creating any planner object, so one seed gives one path in
@@ -177,6 +178,10 @@ class NoStretch(PlanningFailed):
     """OMPL found no way round a stretch of the route that the grown footprint cannot drive."""
 
 
+class NoTurn(PlanningFailed):
+    """The grown footprint has no room to turn on the spot at the start of a diff drive's plan."""
+
+
 def ompl_seed(seed: int) -> int:
     """OMPL's seeds are non-zero 32-bit integers (it ignores 0); map any integer onto them."""
     return seed % (2**32 - 1) + 1
@@ -248,11 +253,12 @@ class OmplPlanner:
         narrow = min(margin, s.min_safety_margin)
         try:
             return self._plan_at(margin, start, goal, world, footprint, seed)
-        except (NoRoute, NoStretch):
+        except (NoRoute, NoStretch, NoTurn) as failed:
             if narrow == margin:
                 raise
+            missing = "room to turn at the start" if isinstance(failed, NoTurn) else "path"
         path = self._plan_at(narrow, start, goal, world, footprint, seed)
-        self._diagnostics["status"] = f"{self._diagnostics['status']} (no path at margin {margin:g} m)"
+        self._diagnostics["status"] = f"{self._diagnostics['status']} (no {missing} at margin {margin:g} m)"
         return path
 
     def _plan_at(self, margin: float, start: Pose2D, goal: Pose2D, world: CollisionWorld, footprint: Body,
@@ -272,8 +278,9 @@ class OmplPlanner:
             solution.interpolate()
             return Path(resample(poses_of(solution), s.waypoint_spacing))
         if not self._can_turn(world, problem.grown, start):
-            raise self._fail("invalid start", f"start {_describe(start)} has no room to turn on the spot "
-                                              f"(a diff drive leaves it turning): back up first")
+            self._diagnostics["status"] = "invalid start"
+            raise NoTurn(f"start {_describe(start)} has no room to turn on the spot (a diff drive leaves it "
+                         f"turning): back up first")
         if s.route == "grid":
             states, motions = self._along_route(problem, known_map.bounds, start, goal)
         else:

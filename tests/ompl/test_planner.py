@@ -224,6 +224,23 @@ def test_a_diff_drive_path_heads_along_its_segments(make_planner, gap_world):
     assert np.linalg.norm(step, axis=1).max() <= DEFAULTS["waypoint_spacing"] + 1e-9
 
 
+def test_a_start_with_room_to_turn_only_inside_the_safety_margin_is_planned_with_the_narrow_margin(make_planner,
+                                                                                                   robot):
+    # The base's side 0.30 m from a long wall: a 0.5 rad turn either way swings a corner 0.18 m towards it,
+    # which the footprint grown by the 0.25 m safety margin has no room for, and the one grown by 0.05 m has.
+    world = parse_world({
+        "name": "beside_a_wall", "bounds": [0.0, 0.0, 10.0, 5.0],
+        "obstacles": [{"id": "wall", "size": [8.0, 0.2], "center": [5.0, 3.0]}],
+        "tasks": [{"name": "away", "start": [3.0, 2.9 - 0.30 - 0.293, 0.0], "goal": [8.0, 1.0, -1.57]}],
+    })
+    planner = make_planner()
+    path = plan(planner, world)
+    np.testing.assert_allclose(path.poses[0], world.tasks[0].start.as_array(), atol=1e-9)
+    np.testing.assert_allclose(path.poses[-1], world.tasks[0].goal.as_array(), atol=1e-9)
+    assert_collision_free(path, robot.footprint, world.obstacles, margin=0.0)
+    assert planner.diagnostics()["status"].endswith("(no room to turn at the start at margin 0.25 m)")
+
+
 def test_a_diff_drive_with_no_room_to_turn_fails_at_once(make_planner, gap_world):
     start = Pose2D(1.0, 0.293 + 0.04, 0.0)  # alongside the boundary: its corners hit it when it turns
     with pytest.raises(PlanningFailed, match=r"start \(1\.00, 0\.33\) has no room to turn on the spot"):
