@@ -208,6 +208,7 @@ def trial_summary(record: TrialRecord) -> dict[str, Any]:
                     for plan in trace.plans[1:]],
         "recoveries": [{**r, "t": r["t"] - trace.t_goal_received, "t_end": r["t_end"] - trace.t_goal_received}
                        for r in trace.meta.get("recoveries", [])],
+        "failed_replans": [{**r, "t": r["t"] - trace.t_goal_received} for r in trace.meta.get("failed_replans", [])],
         "params": trace.meta.get("params", {}),
         "components": trace.meta.get("components", {}),
         "versions": dict(record.versions),

@@ -90,6 +90,8 @@ class TrialLoop:
         self.replans = 0
         self.failures = 0
         self.recoveries: list[RecoveryRecord] = []
+        self.failed_replans: list[dict[str, object]] = []
+        """The runner's own replans that found no path: ``t`` (sim s), why it replanned, why the plan failed."""
         self.t_goal_received = sim.time
         self.last_plan_t = -math.inf
         self.last_check_t = -math.inf
@@ -216,8 +218,8 @@ class TrialLoop:
         self.replans += 1
         try:
             self.plan(obs, reason)
-        except PlanningFailed:
-            pass
+        except PlanningFailed as failed:
+            self.failed_replans.append({"t": obs.t, "reason": reason, "message": str(failed)})
 
     def step_cycle(self) -> GroundTruth:
         """One control period of physics, applying due commands and recording every sample; a contact
@@ -421,6 +423,7 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
     recorder = loop.recorder if loop else TraceRecorder()
     meta["replans"] = len(recorder.plans[1:])
     meta["recoveries"] = [r.to_dict() for r in loop.recoveries] if loop else []
+    meta["failed_replans"] = loop.failed_replans if loop else []
     trace = recorder.freeze(
         start=task.start,
         goal=task.goal,

@@ -217,6 +217,9 @@ def test_a_blocked_path_with_no_other_path_is_kept(registry):
     trace = run_trial(sc, registry).trace
     assert [p.reason for p in trace.plans] == ["initial"]
     assert trace.outcome.outcome is Outcome.COLLISION  # the local planner drove on along the old path
+    failed = trace.meta["failed_replans"]
+    assert [r["t"] for r in failed] == pytest.approx([0.0, 1.0, 2.0], abs=1e-9)
+    assert {(r["reason"], r["message"]) for r in failed} == {("replan: path blocked by sensed obstacles", "boxed in")}
 
 
 def test_a_factory_that_declares_settings_is_given_the_trials(registry):
