@@ -84,17 +84,15 @@ def fingerprint(name: str, planned: Mapping[str, Any]) -> str:
     return _digest(name, {key: _without_defaults(scenario) for key, scenario in planned.items()})
 
 
-def _without_defaults(scenario: Any) -> Any:
-    if not isinstance(scenario, dict):
-        return scenario
-    kept = {k: v for k, v in scenario.items() if k != "settings" and (k not in _DEFAULT or v != _DEFAULT[k])}
-    settings = scenario.get("settings", {})
-    if isinstance(settings, dict):
-        defaults = _DEFAULT["settings"]
-        settings = {k: v for k, v in settings.items() if k not in defaults or v != defaults[k]}
-    if settings:
-        kept["settings"] = settings
-    return kept
+def _without_defaults(scenario: Mapping[str, Any]) -> dict[str, Any]:
+    kept = _changed({k: v for k, v in scenario.items() if k != "settings"}, _DEFAULT)
+    settings = _changed(scenario.get("settings", {}), _DEFAULT["settings"])
+    return kept | {"settings": settings} if settings else kept
+
+
+def _changed(values: Mapping[str, Any], defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """The entries of ``values`` that ``defaults`` lacks or holds otherwise."""
+    return {k: v for k, v in values.items() if k not in defaults or v != defaults[k]}
 
 
 def _digest(name: str, trials: Mapping[str, Any]) -> str:
