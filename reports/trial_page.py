@@ -166,6 +166,7 @@ def _facts(row: pd.Series, trace: Trace, instance: WorldInstance | None, data: M
         "message": trace.outcome.message, "t_goal": trace.t_goal_received, "t_end": trace.t_end,
         "sim_time": trace.sim_time_s, "wall_time": trace.wall_time_s,
         "replans": max(len(trace.plans) - 1, 0), "recoveries": data["recoveries"], "plans": data["plans"],
+        "events": _events(data["recoveries"], trace),
         "people": len(data["people"]["names"]) if "people" in data else 0,
     }
 
@@ -174,6 +175,16 @@ def _recoveries(trace: Trace) -> list[dict[str, Any]]:
     """The recoveries the trial ran (:meth:`~lpbench_core.recoveries.RecoveryRecord.to_dict`: t, t_end in sim s,
     name, reason, result)."""
     return [dict(r) for r in cast("list[dict[str, Any]]", trace.meta.get("recoveries") or [])]
+
+
+def _events(recoveries: Sequence[Mapping[str, Any]], trace: Trace) -> list[dict[str, Any]]:
+    """The rows of the page's event list in time order (``t``, ``t_end`` in sim s): each recovery, and each of
+    the runner's own replans that found no path, after which the robot drove on along its old path."""
+    events = [{**r, "kind": "recovery"} for r in recoveries]
+    events += [{"kind": "failed-replan", "t": r["t"], "t_end": None, "name": "replan found no path, old path kept",
+                "reason": r["reason"], "result": r["message"]}
+               for r in cast("list[dict[str, Any]]", trace.meta.get("failed_replans") or [])]
+    return sorted(events, key=lambda event: event["t"])
 
 
 def trial_data(trace: Trace, instance: WorldInstance | None, footprint: Sequence[tuple[float, float]],

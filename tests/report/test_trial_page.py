@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import re
 import shutil
 import sqlite3
@@ -231,6 +232,31 @@ def test_header_and_lists_show_the_plans_the_recoveries_and_the_outcome(probe, t
     for text, recovery in zip(probe["events"], recoveries):
         assert recovery["name"] in text and recovery["reason"] in text and recovery["result"] in text
     assert trace.outcome.outcome.value in probe["events"][-1] and trace.outcome.message in probe["events"][-1]
+
+
+def test_the_event_list_shows_the_replans_that_found_no_path_among_the_recoveries(trial, registry, chromium,
+                                                                                 tmp_path):
+    folder = tmp_path / "store"
+    shutil.copytree(trial.folder, folder, ignore=shutil.ignore_patterns(TRIALS_DIR))
+    recoveries = trial.trace.meta["recoveries"]
+    first, last = recoveries[0]["t"], trial.trace.t_end
+    failed = [{"t": first - 0.5, "reason": "replan: path blocked by sensed obstacles", "message": "boxed in"},
+              {"t": (first + last) / 2, "reason": "replan: periodic", "message": f"no way round {HOSTILE}"}]
+    with sqlite3.connect(folder / results.DB_NAME) as conn:  # as the runner stores them (runner's tests)
+        meta = json.loads(conn.execute("SELECT meta FROM trials").fetchone()[0])
+        conn.execute("UPDATE trials SET meta = ?", (json.dumps({**meta, "failed_replans": failed}),))
+    conn.close()
+    loaded = browser.load_trial(chromium, build_trial_page(folder, trial.key, registry), tmp_path, [first], first)
+    assert loaded.probe["errors"] == []
+    events = loaded.probe["events"][:-1]  # the last row is the outcome
+    expected = sorted([(r["t"], r["name"]) for r in recoveries] + [(f["t"], "replan found no path") for f in failed])
+    assert len(events) == len(expected)
+    for text, (t, name) in zip(events, expected):
+        assert text.startswith(f"{t:.2f}") and name in text
+    for replan in failed:
+        row = next(text for text in events if text.startswith(f"{replan['t']:.2f}"))
+        assert replan["reason"] in row and replan["message"] in row
+    assert HOSTILE not in loaded.dom
 
 
 def test_the_page_needs_no_network_and_stays_small(page_file, probe):
