@@ -30,13 +30,15 @@ room to turn on the spot is planned from with ``min_safety_margin``, as a narrow
 that footprint cannot turn, the plan fails at once, so that the runner can back the robot up first.
 
 Reproducibility: the route is a deterministic function of the map, the start and the goal. Each OMPL
-search seeds OMPL's random generators before creating any planner object, so one seed gives one path in
-any process; the window searches stop on an iteration count. Planners that stop at their first solution
-(RRTConnect, RRT, the KPIECE family) or after a fixed number of samples (FMT, BFMT) are reproducible as
-they stand. The optimising ones would refine until the time limit, so those that report their best cost
-(the RRT* family, BIT*, AORRTC) stop ``refine_iterations`` iterations after their first solution instead,
-unless ``time_limit`` strikes first. PRM and PRM* grow their roadmap in a second thread and switch between
-growing and expanding on timers, so their paths vary from run to run.
+search seeds OMPL's random generators before creating any planner object, and stops on an iteration
+count (:data:`WINDOW_ITERATIONS` in a window, ``search_iterations`` otherwise), so one seed gives one
+path, or one failure, in any process on any machine. ``time_limit`` is a wall-clock fuse behind that count,
+for planners whose iterations are slow; a search it ends depends on the machine's speed, and its failure
+says so. Planners that stop at their first solution (RRTConnect, RRT, the KPIECE family) or after a fixed
+number of samples (FMT, BFMT) need nothing more. The optimising ones would refine until a limit, so those
+that report their best cost (the RRT* family, BIT*, AORRTC) stop ``refine_iterations`` iterations after
+their first solution. PRM and PRM* grow their roadmap in a second thread and switch between growing and
+expanding on timers, so their paths vary from run to run.
 """
 
 from __future__ import annotations
@@ -102,6 +104,7 @@ class Settings:
     cost_travel_multiplier: float
     planner: str
     time_limit: float
+    search_iterations: int
     refine_iterations: int
     objective: str
     clearance_weight: float
@@ -133,7 +136,7 @@ class Settings:
         for name in ("time_limit", "waypoint_spacing", "turning_radius", "collision_check_resolution"):
             if not getattr(settings, name) > 0.0:
                 raise UserError(f"ompl: {name} must be positive, got {getattr(settings, name)}")
-        for name in ("refine_iterations", "safety_margin", "min_safety_margin", "smoothing_margin", "clearance_weight", "inflation_radius",
+        for name in ("search_iterations", "refine_iterations", "safety_margin", "min_safety_margin", "smoothing_margin", "clearance_weight", "inflation_radius",
                      "cost_scaling_factor", "cost_travel_multiplier"):
             if not getattr(settings, name) >= 0:
                 raise UserError(f"ompl: {name} must not be negative, got {getattr(settings, name)}")
@@ -365,9 +368,9 @@ class OmplPlanner:
 
     def _solve(self, problem: Problem, bounds: Bounds, start: FloatArray, goal: FloatArray, reversing: bool,
                iterations: int = 0) -> tuple[og.SimpleSetup, TurnDriveTurn | None]:
-        """OMPL's exact solution from ``start`` to ``goal`` (x, y, yaw) over ``bounds``, within
-        ``time_limit`` and, if given, ``iterations``, and the diff-drive motions it was checked with (``None``
-        off the diff drive); :class:`PlanningFailed` when there is none."""
+        """OMPL's exact solution from ``start`` to ``goal`` (x, y, yaw) over ``bounds``, within ``iterations``
+        (by default ``search_iterations``; 0: no count) and ``time_limit``, and the diff-drive motions it was
+        checked with (``None`` off the diff drive); :class:`PlanningFailed` when there is none."""
         s = self.settings
         space = self._space(bounds)
         # Seed first: OMPL hands each random generator a seed when the generator is created. Re-seeding
@@ -397,16 +400,20 @@ class OmplPlanner:
         setup.setPlanner(planner)
 
         stop = ob.timedPlannerTerminationCondition(s.time_limit)
-        if iterations:
-            stop = ob.plannerOrTerminationCondition(stop, ob.PlannerTerminationCondition(IterationBudget(iterations)))
+        budget = IterationBudget(iterations or s.search_iterations)
+        if budget.limit:
+            stop = ob.plannerOrTerminationCondition(stop, ob.PlannerTerminationCondition(budget))
         if hasattr(planner, "bestCost") and s.refine_iterations:
             refined = IterationBudget(s.refine_iterations, lambda: objective.isFinite(planner.bestCost()))
             stop = ob.plannerOrTerminationCondition(stop, ob.PlannerTerminationCondition(refined))
         status = setup.solve(stop)
         self._diagnostics["solve_time_s"] += setup.getLastPlanComputationTime()
         if not setup.haveExactSolutionPath():
-            limit = f"{s.time_limit:g} s" + (f" or {iterations} iterations" if iterations else "")
-            raise self._fail(str(status), f"no path found within {limit} by {s.planner}")
+            if budget.limit and budget.exhausted:
+                within = f"in {budget.limit} iterations"
+            else:  # this machine's speed decided where the search stopped
+                within = f"within the time limit of {s.time_limit:g} s"
+            raise self._fail(str(status), f"no path found {within} by {s.planner}")
         self._diagnostics["status"] = str(status)
         return setup, motions
 

@@ -15,8 +15,9 @@ DEFAULTS: Mapping[str, Any] = {
     "cost_scaling_factor": 3.0,  # 1/m, how fast that cost falls off with distance (nav2's)
     "cost_travel_multiplier": 4.0,  # a metre driven touching the margin costs 1 + this, falling off to 1 (Smac 2D's name; NavFn's 0.8 * 252 / 50)
     "planner": "RRTConnect",  # OMPL geometric planner where the route leaves it a stretch, or all the way: RRTConnect, RRTstar, PRMstar, BITstar, ...
-    "time_limit": 5.0,  # s, wall-clock cap on each OMPL search
-    "refine_iterations": 2000,  # iterations an optimising planner improves its first solution (0: until time_limit)
+    "search_iterations": 50000,  # iterations each OMPL search over the whole map may take: the same on any machine (0: time_limit alone)
+    "time_limit": 30.0,  # s, wall-clock fuse on each OMPL search, for planners whose iterations are slow (what it stops depends on the machine)
+    "refine_iterations": 2000,  # iterations an optimising planner improves its first solution (0: until a limit)
     "objective": "path_length",  # or "path_length_clearance"
     "clearance_weight": 0.25,  # m; with path_length_clearance a metre at clearance c costs 1 + w / c
     "simplify": True,  # shorten OMPL's solutions: skip vertices (diff drive; all the way, then also cut corners); OMPL's simplifier (holonomic)

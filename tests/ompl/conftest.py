@@ -13,8 +13,8 @@ from lpbench_ompl.planner import OmplPlanner
 from lpbench_ompl.plugin import DEFAULTS, make_ompl
 
 TEST_PARAMS = {**DEFAULTS, "time_limit": 600.0}
-"""The defaults, but for OMPL's wall-clock cap per search: one that only a search that cannot end reaches,
-so a slow machine changes no path. A test of the cap sets its own."""
+"""The defaults, but for OMPL's wall-clock fuse per search: one that no search reaches before its iteration
+count ends it, however slow the machine under the tests. A test of the fuse sets its own."""
 
 # A 12 m x 6 m yard split by a wall with a 1.5 m gap at its north end, a pillar and a desk west of it.
 GAP_WORLD = {

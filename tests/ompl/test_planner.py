@@ -9,6 +9,7 @@ import re
 import subprocess
 import sys
 import textwrap
+import time
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ from lpbench_core.errors import PlanningFailed, UserError
 from lpbench_core.geometry import Path, Pose2D
 from lpbench_core.interfaces import GlobalPlanner
 from lpbench_core.worlds import Obstacle, parse_world
+from lpbench_ompl.collision import PoseChecker
 from lpbench_ompl.plugin import DEFAULTS, lpbench_global_planners
 
 from . import conftest
@@ -155,12 +157,41 @@ def test_a_walled_off_goal_fails_at_once_for_want_of_a_route(make_planner, walle
     assert math.isnan(planner.diagnostics()["path_length"])
 
 
-def test_with_ompl_all_the_way_a_walled_off_goal_fails_with_the_time_limit_in_the_reason(make_planner, walled_world):
-    planner = make_planner(route="none", time_limit=0.3)
-    with pytest.raises(PlanningFailed, match=r"no path found within 0\.3 s by RRTConnect"):
+def test_with_ompl_all_the_way_a_walled_off_goal_fails_after_the_same_work_on_a_slower_machine(
+        make_planner, walled_world, monkeypatch):
+    checks = []
+    for delay in (0.0, 20e-6):  # s of extra work per collision check: a machine several times slower
+        spent = slowed_checks(monkeypatch, delay)
+        planner = make_planner(route="none", search_iterations=1500)
+        with pytest.raises(PlanningFailed, match=r"no path found in 1500 iterations by RRTConnect"):
+            plan(planner, walled_world)
+        checks.append(spent[0])
+        assert planner.diagnostics()["status"] in ("Timeout", "Approximate solution")
+        assert math.isnan(planner.diagnostics()["path_length"])
+    assert checks[0] == checks[1] > 1500
+
+
+def test_a_search_the_time_limit_ends_says_so(make_planner, walled_world):
+    planner = make_planner(route="none", time_limit=0.3, search_iterations=0)
+    with pytest.raises(PlanningFailed, match=r"no path found within the time limit of 0\.3 s by RRTConnect"):
         plan(planner, walled_world)
-    assert planner.diagnostics()["status"] in ("Timeout", "Approximate solution")
-    assert math.isnan(planner.diagnostics()["path_length"])
+
+
+def slowed_checks(monkeypatch: pytest.MonkeyPatch, delay: float) -> list[int]:
+    """Make every pose check of the OMPL planner take ``delay`` s more; returns a list whose one item counts
+    the checks."""
+    spent = [0]
+    check = PoseChecker.__call__
+
+    def slowed(self: PoseChecker, x: float, y: float, yaw: float) -> bool:
+        spent[0] += 1
+        until = time.perf_counter() + delay
+        while time.perf_counter() < until:
+            pass
+        return check(self, x, y, yaw)
+
+    monkeypatch.setattr(PoseChecker, "__call__", slowed)
+    return spent
 
 
 @pytest.mark.parametrize(

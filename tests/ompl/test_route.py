@@ -115,7 +115,7 @@ def test_a_start_facing_the_end_of_a_dead_end_backs_out_of_it(make_planner, robo
     assert len(hits) == 0
     with pytest.raises(PlanningFailed, match="no path found"):
         # at the safety margin alone: closer to the pocket's walls the footprint could turn in it
-        plan(make_planner(allow_reversing=False, time_limit=0.3, min_safety_margin=DEFAULTS["safety_margin"]),
+        plan(make_planner(allow_reversing=False, search_iterations=2000, min_safety_margin=DEFAULTS["safety_margin"]),
              pocket_world, 0)
 
 
