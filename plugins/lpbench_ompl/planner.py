@@ -410,10 +410,12 @@ class OmplPlanner:
         self._diagnostics["solve_time_s"] += setup.getLastPlanComputationTime()
         if not setup.haveExactSolutionPath():
             if budget.limit and budget.exhausted:
-                within = f"in {budget.limit} iterations"
-            else:  # this machine's speed decided where the search stopped
-                within = f"within the time limit of {s.time_limit:g} s"
-            raise self._fail(str(status), f"no path found {within} by {s.planner}")
+                within = f" in {budget.limit} iterations"
+            elif setup.getLastPlanComputationTime() >= s.time_limit:  # the machine's speed decided this one
+                within = f" within the time limit of {s.time_limit:g} s"
+            else:  # the planner ended its search itself
+                within = ""
+            raise self._fail(str(status), f"no path found{within} by {s.planner}")
         self._diagnostics["status"] = str(status)
         return setup, motions
 
