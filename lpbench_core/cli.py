@@ -355,7 +355,7 @@ def run(campaign: Path | None, out: Path, resume: bool, extend: bool, workers: i
     values = registry.metric_values()
     chosen_metrics(metrics, every_metric, values, values)  # an unknown --metric fails before any trial runs
     console = make_console(stderr=True)
-    claim = Claim.of_campaign(spec)
+    claim = Claim.of_campaign(spec, registry)
     resume = resume or extend
     with ResultsStore(out) as store:
         store.admit(claim, extend=extend)

@@ -206,9 +206,11 @@ class ResultsStore:
         try:
             rows = self.conn.execute("SELECT key, scenario FROM trials ORDER BY cell, trial_index")
             stored = {key: json.loads(text) for key, text in rows}
+            ran = {key: json.loads(meta).get("params") for key, meta in
+                   self.conn.execute("SELECT key, meta FROM trials")} if claim.params else {}
         except ValueError:
-            raise UserError(f"{self.path}: damaged (a stored scenario cannot be read)") from None
-        admit(str(self.path), self.owner(), stored, claim, extend)
+            raise UserError(f"{self.path}: damaged (a stored trial's scenario or record cannot be read)") from None
+        admit(str(self.path), self.owner(), stored, claim, extend, ran)
 
     def set_owner(self, owner: Owner) -> None:
         with self._writing("the owner record") as conn:

@@ -74,6 +74,13 @@ def resolve(registry: Registry, kind: Any, config: ComponentConfig) -> tuple[Com
     return component, component.parameters(config.params, f"{kind_label(kind)} {config.plugin!r}")
 
 
+def component_configs(scenario: Scenario) -> dict[str, ComponentConfig]:
+    """A scenario's components by kind, the keys under which a trace's ``meta["params"]`` records the
+    parameters each ran with."""
+    return {"local_planner": scenario.local_planner, "global_planner": scenario.global_planner,
+            "simulator": scenario.simulator}
+
+
 class TrialLoop:
     """One trial's state while it runs; also the :class:`~lpbench_core.recoveries.Body` the recovery
     behaviours drive."""
@@ -371,8 +378,7 @@ def run_trial(scenario: Scenario, registry: Registry, robot: RobotModel | None =
     world = registry.world(scenario.world)
     instance = world.instance(scenario.variant)
     task = world.task(scenario.task)
-    configs = {"local_planner": scenario.local_planner, "global_planner": scenario.global_planner,
-               "simulator": scenario.simulator}
+    configs = component_configs(scenario)
     resolved = {kind: resolve(registry, kind, config) for kind, config in configs.items()}
     metrics = metric_components(registry, scenario.metrics)
     robot = robot or load_robot(scenario.robot, scenario.payload_mass)

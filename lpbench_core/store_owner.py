@@ -4,7 +4,8 @@ A store belongs to the campaign that first stores trials in it, known by its nam
 its resolved trials (each trial's key and scenario, less what is at its default), so the same campaign
 file run again matches, also under a later lpbench that has added settings, and a changed one does not.
 Another campaign, or single trials, are refused; ``--extend`` adds planners, scenarios and trials to the
-stored campaign: same name, and every stored trial still planned, with the scenario it ran.
+stored campaign: same name, and every stored trial still planned, with the scenario it ran and its
+components' parameters as they ran (a default changed since refuses; a parameter added since does not).
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ from typing import Any, Mapping
 
 from .campaign import Campaign
 from .errors import UserError
+from .registry import Registry
+from .runner import component_configs, resolve
 from .scenario import ComponentConfig, Scenario
 
 CAMPAIGN = "campaign"
@@ -54,12 +57,17 @@ class Claim:
     full_fingerprint: str | None = None
     """The sha256 of every field and setting, defaults included: the fingerprint stores recorded before it
     left defaults out. A store that recorded it still resumes."""
+    params: Mapping[str, Any] = field(default_factory=dict)
+    """key -> the parameters each component of that planned trial would run with (kind -> name -> value,
+    as a trace's ``meta["params"]`` stores them); empty when not known, and then not compared."""
 
     @classmethod
-    def of_campaign(cls, campaign: Campaign) -> Claim:
+    def of_campaign(cls, campaign: Campaign, registry: Registry | None = None) -> Claim:
+        """The claim of ``campaign``; with the ``registry`` it runs on, its components' parameters too."""
         planned = {t.key: stored_form(t.scenario) for t in campaign.trials}
         owner = Owner(CAMPAIGN, campaign.name, fingerprint(campaign.name, planned))
-        return cls(owner, planned, _digest(campaign.name, planned))
+        params = planned_params(campaign, registry) if registry is not None else {}
+        return cls(owner, planned, _digest(campaign.name, planned), params)
 
     def accepts(self, fingerprint: str | None) -> bool:
         """Whether ``fingerprint`` is this claim's campaign's, with defaults left out or not."""
@@ -99,6 +107,21 @@ def _digest(name: str, trials: Mapping[str, Any]) -> str:
     return hashlib.sha256(json.dumps({"name": name, "trials": trials}, sort_keys=True).encode()).hexdigest()
 
 
+def planned_params(campaign: Campaign, registry: Registry) -> dict[str, Any]:
+    """key -> the parameters each component of the campaign's trial would run with, as stored (resolved
+    once per distinct component)."""
+    resolved: dict[str, Any] = {}
+
+    def params(kind: str, config: ComponentConfig) -> Any:
+        which = json.dumps([kind, config.plugin, config.params], sort_keys=True, default=str)
+        if which not in resolved:
+            resolved[which] = json.loads(json.dumps(resolve(registry, kind, config)[1], default=str))
+        return resolved[which]
+
+    return {t.key: {kind: params(kind, config) for kind, config in component_configs(t.scenario).items()}
+            for t in campaign.trials}
+
+
 def current_form(stored: Any) -> Any:
     """A stored scenario as this lpbench would store it: settings added since it ran take their defaults
     (they change nothing a trial of before did). One that cannot be read stays as it is."""
@@ -118,11 +141,13 @@ def recorded_owner(info: Mapping[str, str], has_trials: bool) -> Owner | None:
     return SINGLE_TRIALS.owner if has_trials else None
 
 
-def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], claim: Claim, extend: bool) -> None:
+def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], claim: Claim, extend: bool,
+          ran_params: Mapping[str, Any] | None = None) -> None:
     """Refuse (:class:`UserError`) ``claim`` on a store that holds ``stored_trials`` (key -> scenario) of
-    ``stored``, unless they are its own, or ``extend`` asks to add to them. A store without trials is
-    anyone's: nothing in it is lost. A campaign's own stored trials are checked one by one even when
-    the fingerprint matches: a default changed since they ran would leave it as it was."""
+    ``stored``, ran with ``ran_params`` (key -> their ``meta["params"]``, where recorded), unless they are its
+    own, or ``extend`` asks to add to them. A store without trials is anyone's: nothing in it is lost. A
+    campaign's own stored trials are checked one by one even when the fingerprint matches: a default
+    changed since they ran, of a setting or of a component's parameter, would leave it as it was."""
     wanted = claim.owner
     if stored is None or not stored_trials or (stored == wanted and stored.kind == TRIALS):
         return
@@ -142,6 +167,22 @@ def admit(where: str, stored: Owner | None, stored_trials: Mapping[str, Any], cl
         if scenario != planned and (ran := current_form(scenario)) != planned:  # read it only when it differs
             raise UserError(f"{where} holds trial {key!r} as it ran, and campaign {wanted.name!r} now plans it "
                             f"otherwise ({_difference(ran, planned)}); choose another --out")
+        if key in claim.params and (changed := _params_difference((ran_params or {}).get(key), claim.params[key])):
+            raise UserError(f"{where} holds trial {key!r} as it ran, and campaign {wanted.name!r} would now run it "
+                            f"otherwise ({changed}); choose another --out")
+
+
+def _params_difference(ran: Mapping[str, Any] | None, planned: Mapping[str, Any]) -> str | None:
+    """The first parameter a trial ran with (``meta["params"]``, kind -> name -> value) that its components
+    would now take otherwise, with both values; ``None`` when there is none or none was recorded. A
+    parameter added since the trial ran is not compared: it ran as that parameter's default has it."""
+    for kind in sorted(planned):
+        for name, then in sorted(((ran or {}).get(kind) or {}).items()):
+            if name not in planned[kind]:
+                return f"params.{kind}.{name}: {json.dumps(then)} as it ran, no such parameter now"
+            if json.dumps(then, sort_keys=True) != json.dumps(now := planned[kind][name], sort_keys=True):
+                return f"params.{kind}.{name}: {json.dumps(then)} as it ran, {json.dumps(now)} now"
+    return None
 
 
 def _difference(ran: Any, planned: Any, path: str = "") -> str:

@@ -118,7 +118,7 @@ class TuneSetup:
 
     def claim(self, registry: Registry) -> Claim:
         """The store claim of the campaign with the base as its planner: its fingerprint names the campaign."""
-        return Claim.of_campaign(self.campaign(registry, {0: self.base}))
+        return Claim.of_campaign(self.campaign(registry, {0: self.base}), registry)
 
     def identity(self, claim: Claim) -> dict[str, Any]:
         """What a resumed tune must share with the stored one, as JSON: the fingerprint of the campaign's
@@ -323,7 +323,7 @@ class Tuning:
         store then holds), score it and tell the study."""
         candidates = {c.number: c.params for c in self.candidates() if c.params and not c.refused}
         campaign = self.setup.campaign(self.registry, {**candidates, number: params})
-        claim = Claim.of_campaign(campaign)
+        claim = Claim.of_campaign(campaign, self.registry)
         self.store.admit(claim, extend=True)
         self.store.set_owner(claim.owner)
         if progress:

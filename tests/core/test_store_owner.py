@@ -82,3 +82,44 @@ def test_a_default_changed_since_the_trials_ran_refuses_the_resume_and_names_the
     assert str(refused.value) == (
         "store holds trial 'A|ok#1' as it ran, and campaign 'c' now plans it otherwise (settings.timeout: 999.0 as "
         f"it ran, {RunSettings().timeout!r} now); choose another --out")
+
+
+PARAMS = {"local_planner": {"speed": 1, "mode": "ok"}, "global_planner": {"fail": False}, "simulator": {}}
+"""The parameters the components of :func:`scenario` run with, as a trial's meta records them."""
+
+
+def claim_with_params(*scenarios: Scenario) -> Claim:
+    claim = claim_of(*scenarios)
+    return dataclasses.replace(claim, params={key: PARAMS for key in claim.planned})
+
+
+def ran_with(claim: Claim, **changes: dict) -> dict:
+    """Each planned trial's recorded parameters, with ``changes`` (kind -> name -> value, None: absent)."""
+    ran = {kind: {**values, **changes.get(kind, {})} for kind, values in PARAMS.items()}
+    ran = {kind: {k: v for k, v in values.items() if v is not None} for kind, values in ran.items()}
+    return {key: ran for key in claim.planned}
+
+
+def test_a_component_default_changed_since_the_trials_ran_refuses_the_resume_and_names_the_parameter():
+    claim = claim_with_params(scenario(), scenario(seed=4))
+    with pytest.raises(UserError) as refused:
+        admit("store", claim.owner, dict(claim.planned), claim, False, ran_with(claim, local_planner={"speed": 2}))
+    assert str(refused.value) == (
+        "store holds trial 'A|ok#0' as it ran, and campaign 'c' would now run it otherwise "
+        "(params.local_planner.speed: 2 as it ran, 1 now); choose another --out")
+
+
+def test_a_parameter_a_component_has_dropped_since_the_trials_ran_refuses_the_resume():
+    claim = claim_with_params(scenario())
+    with pytest.raises(UserError, match=r"\(params.global_planner.old: 0.5 as it ran, no such parameter now\)"):
+        admit("store", claim.owner, dict(claim.planned), claim, False, ran_with(claim, global_planner={"old": 0.5}))
+
+
+def test_a_parameter_added_since_and_parameters_never_recorded_leave_the_resume_as_it_was():
+    claim = claim_with_params(scenario(), scenario(seed=4))
+    admit("store", claim.owner, dict(claim.planned), claim, False, ran_with(claim, local_planner={"mode": None}))
+    admit("store", claim.owner, dict(claim.planned), claim, False, {key: None for key in claim.planned})
+    admit("store", claim.owner, dict(claim.planned), claim, False, ran_with(claim))
+    admit("store", claim.owner, dict(claim.planned), claim_of(scenario(), scenario(seed=4)), False,
+          ran_with(claim, local_planner={"speed": 2}))  # a claim that knows no parameters compares none
+

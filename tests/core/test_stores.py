@@ -312,6 +312,30 @@ def test_a_store_fingerprinted_with_the_defaults_in_it_resumes_and_takes_the_fin
         assert sorted(store.trials.key) == ["A|ok#0", "A|ok#1"]
 
 
+def test_a_component_default_changed_since_the_trials_ran_refuses_the_resume_and_one_added_since_does_not(stored):
+    path, folder = stored
+
+    def ran_with(change: Callable[[dict], None]) -> None:
+        """Rewrite every stored trial's record of its global planner's parameters, as another lpbench ran it."""
+        with contextlib.closing(sqlite3.connect(folder / "results.db")) as conn, conn:
+            for key, text in conn.execute("SELECT key, meta FROM trials").fetchall():
+                meta = json.loads(text)
+                change(meta["params"]["global_planner"])
+                conn.execute("UPDATE trials SET meta = ? WHERE key = ?", (json.dumps(meta), key))
+
+    ran_with(lambda params: params.pop("fail_replans_near"))  # before the planner had the parameter
+    with contextlib.closing(sqlite3.connect(folder / "results.db")) as conn, conn:
+        conn.execute("PRAGMA foreign_keys = ON")
+        conn.execute("DELETE FROM trials WHERE key = 'A|ok#1'")
+    resumed = ok(lpbench("run", path, "--out", folder, "--resume", "--no-report", *PLUGINS))
+    assert "1 trials run (0 did not succeed), 1 already stored" in resumed.stderr
+    ran_with(lambda params: params.update(fail_replans_near=2.0))  # when 2.0 was its default
+    refused(lpbench("run", path, "--out", folder, "--resume", "--no-report", *PLUGINS),
+            "holds trial 'A|ok#0' as it ran, and campaign 'stores' would now run it otherwise "
+            "(params.global_planner.fail_replans_near: 2.0 as it ran, 0.0 now); choose another --out")
+    assert sorted(stored_keys(folder)) == ["A|ok#0", "A|ok#1"]  # nothing stored is lost
+
+
 # One writer at a time ----------------------------------------------------------------------------------
 
 
