@@ -33,7 +33,7 @@ from .provenance import machine_info, package_versions
 from .scenario import Scenario
 from .store_file import DB_NAME, StoreWriteError, open_for_reading, open_for_writing
 from .store_lock import WriterLock
-from .store_owner import Claim, Owner, admit, recorded_owner
+from .store_owner import Claim, Owner, admit, as_stored, recorded_owner
 from .people import PeopleTracks
 from .trace import LocalPlans, PlanRecord, ScanSeries, Trace
 
@@ -204,10 +204,10 @@ class ResultsStore:
         """Refuse ``claim`` when the store holds another owner's trials (:func:`store_owner.admit`);
         nothing is written: :meth:`set_owner` records the owner once the writer has checked the rest."""
         try:
-            rows = self.conn.execute("SELECT key, scenario FROM trials ORDER BY cell, trial_index")
-            stored = {key: json.loads(text) for key, text in rows}
-            ran = {key: json.loads(meta).get("params") for key, meta in
-                   self.conn.execute("SELECT key, meta FROM trials")} if claim.params else {}
+            meta = "meta" if claim.params else "NULL"  # the parameters a trial ran with, when compared
+            rows = self.conn.execute(f"SELECT key, scenario, {meta} FROM trials ORDER BY cell, trial_index").fetchall()
+            stored = {key: json.loads(text) for key, text, _ in rows}
+            ran = {key: json.loads(record).get("params") for key, _, record in rows if record is not None}
         except ValueError:
             raise UserError(f"{self.path}: damaged (a stored trial's scenario or record cannot be read)") from None
         admit(str(self.path), self.owner(), stored, claim, extend, ran)
@@ -229,7 +229,7 @@ class ResultsStore:
                     sc.local_planner.name, sc.local_planner.plugin, json.dumps(dict(sc.local_planner.params)),
                     sc.seed, trace.outcome.outcome.value, trace.outcome.message, trace.sim_time_s,
                     trace.wall_time_s, json.dumps(sc.to_dict()), json.dumps(dict(record.versions)),
-                    json.dumps(dict(record.machine)), json.dumps(_jsonable(_trace_meta(trace))),
+                    json.dumps(dict(record.machine)), json.dumps(as_stored(_trace_meta(trace))),
                     datetime.now(timezone.utc).isoformat(timespec="seconds"),
                 ),
             )
@@ -261,10 +261,6 @@ def _trace_meta(trace: Trace) -> dict[str, Any]:
         "scans": [scan.geometry() for scan in trace.scans],
         **({"people": list(trace.people.names)} if len(trace.people) else {}),
     }
-
-
-def _jsonable(value: Any) -> Any:
-    return json.loads(json.dumps(value, default=str))
 
 
 class Results:

@@ -77,9 +77,14 @@ class Claim:
 SINGLE_TRIALS = Claim(Owner(TRIALS, "trial"))
 
 
+def as_stored(value: Any) -> Any:
+    """``value`` as the store gives it back: its JSON (anything JSON lacks written as text), read back."""
+    return json.loads(json.dumps(value, default=str))
+
+
 def stored_form(scenario: Scenario) -> Any:
-    """``scenario`` as the store holds it (its JSON, read back), so a planned and a stored one compare."""
-    return json.loads(json.dumps(scenario.to_dict()))
+    """``scenario`` as the store holds it, so a planned and a stored one compare."""
+    return as_stored(scenario.to_dict())
 
 
 _DEFAULT = stored_form(Scenario(world="", variant="", local_planner=ComponentConfig("")))
@@ -115,7 +120,7 @@ def planned_params(campaign: Campaign, registry: Registry) -> dict[str, Any]:
     def params(kind: str, config: ComponentConfig) -> Any:
         which = json.dumps([kind, config.plugin, config.params], sort_keys=True, default=str)
         if which not in resolved:
-            resolved[which] = json.loads(json.dumps(resolve(registry, kind, config)[1], default=str))
+            resolved[which] = as_stored(resolve(registry, kind, config)[1])
         return resolved[which]
 
     return {t.key: {kind: params(kind, config) for kind, config in component_configs(t.scenario).items()}
