@@ -28,6 +28,20 @@ carries over, with these exceptions:
   ``weight_dynamic_obstacle_inflation`` and ``dynamic_obstacle_inflation_dist`` are teb's, with its
   defaults (50, 0.1, 0.6 m).
 
+teb's oscillation recovery is modelled, with teb's keys and defaults (``oscillation_recovery`` and the
+``oscillation_*`` keys, ``weight_prefer_rotdir``; see :mod:`lpbench_teb.oscillation`). These parts of
+teb_local_planner are not, and a file that sets their keys is refused (unknown parameter), so that no one
+benchmarks a feature they believe is on:
+
+- homotopy-class planning (``enable_homotopy_class_planning``, on in teb, and the keys that go with it):
+  teb optimises bands in several homotopy classes and follows the cheapest; lpbench's TEB optimises the
+  one band along the global path, as teb does with it off;
+- ``weight_adapt_factor``: teb multiplies the obstacle weight by it (2) in each outer round; lpbench's
+  weights stay as set, and its rounds stop once a solve converges (:mod:`lpbench_teb.planner`);
+- ``shrink_horizon_backup`` (teb halves its horizon for a while after an infeasible band),
+  ``obstacle_cost_exponent``, the costmap converter, and the holonomic (``max_vel_y``) and car-like
+  (``wheelbase``, ``cmd_angle_instead_rotvel``) command interfaces.
+
 This module imports nothing heavy: ``plugin.py`` reads :data:`DEFAULTS` at registration time.
 """
 
@@ -105,6 +119,13 @@ DEFAULTS: dict[str, Any] = {
     "weight_dynamic_obstacle": 50.0,
     "weight_dynamic_obstacle_inflation": 0.1,
     "weight_viapoint": 1.0,
+    "weight_prefer_rotdir": 50.0,
+    # Recovery
+    "oscillation_recovery": True,
+    "oscillation_v_eps": 0.1,
+    "oscillation_omega_eps": 0.1,
+    "oscillation_recovery_min_duration": 10.0,
+    "oscillation_filter_duration": 10.0,
     # IPOPT (lpbench)
     "ipopt.max_cpu_time": 0.5,
     "ipopt.hessian_approximation": "exact",
@@ -141,6 +162,7 @@ class Weights:
     viapoint: float
     dynamic_obstacle: float
     dynamic_obstacle_inflation: float
+    prefer_rotdir: float
 
 
 @dataclass(frozen=True)
@@ -173,7 +195,8 @@ def _check(p: Mapping[str, Any]) -> None:
     if not 3 <= int(p["min_samples"]) <= int(p["max_samples"]):
         raise UserError("teb: need 3 <= min_samples <= max_samples")
     for key in ("dynamic_obstacle_inflation_dist", "dynamic_obstacle_clearing_margin", "weight_dynamic_obstacle",
-                "weight_dynamic_obstacle_inflation"):
+                "weight_dynamic_obstacle_inflation", "weight_prefer_rotdir", "oscillation_v_eps",
+                "oscillation_omega_eps", "oscillation_recovery_min_duration", "oscillation_filter_duration"):
         if not float(p[key]) >= 0.0:
             raise UserError(f"teb: {key} must not be negative, got {p[key]}")
     for key in ("no_inner_iterations", "no_outer_iterations", "obstacles_per_pose", "max_dynamic_obstacles"):

@@ -17,6 +17,9 @@ Each :meth:`TebPlanner.compute`:
    :class:`~lpbench_core.errors.PlanningFailed` is raised;
 5. commands the velocity of the band's first interval, clipped to the limits.
 
+Before step 1 teb's oscillation recovery (:mod:`lpbench_teb.oscillation`) takes the previous command;
+while it prefers a turning direction, the solves of step 3 are those of problems with that preference.
+
 Tracked people (``Observation.people``, given when the run setting ``track_people`` is on) are teb's
 dynamic obstacles when ``include_dynamic_obstacles`` is true: the ``max_dynamic_obstacles`` of them
 predicted (at constant velocity, at the band's pose times) to come nearest the cycle's first band go
@@ -53,12 +56,13 @@ from .band import Band, split_intervals
 from .config import TebConfig
 from .footprint import footprint_collides, footprint_model, footprint_touches_discs
 from .obstacles import ObstacleField
+from .oscillation import NONE, OscillationRecovery
 from .problem import FAILED, SOLVED, BandProblem, ProblemSpec, Solution, built_solver, predicted_positions
 from .route import LocalPlan, Route
 
 DIAGNOSTICS = (
     "status", "iterations", "cost", "band_size", "band_duration", "obstacles", "solve_time", "reinitialised",
-    "goal_reached", "dynamic_obstacles",
+    "goal_reached", "dynamic_obstacles", "preferred_turn",
 )
 FRESH_BAND_ROUNDS = 4
 """Factor on the optimisation rounds of a band built afresh (first cycle, goal jump, retry)."""
@@ -78,9 +82,12 @@ class Outcome:
 
 
 class TebPlanner:
-    """Timed elastic band local planner (Rösmann et al.) solved with IPOPT through CasADi."""
+    """Timed elastic band local planner (Rösmann et al.) solved with IPOPT through CasADi, called every
+    ``control_period`` s."""
 
-    def __init__(self, config: TebConfig, robot: RobotModel, prebuild_dynamic: bool = True) -> None:
+    def __init__(
+        self, config: TebConfig, robot: RobotModel, control_period: float, prebuild_dynamic: bool = True
+    ) -> None:
         self.config = config
         self.robot = robot
         self.limits = config.limits
@@ -106,6 +113,9 @@ class TebPlanner:
             built_solver(self.spec.shape, size)
             if self.dynamic_spec is not None and prebuild_dynamic:
                 built_solver(self.dynamic_spec.shape, size)
+        self._turning_specs: dict[ProblemSpec, ProblemSpec] = {}
+        self._oscillation = OscillationRecovery.from_config(config, control_period)
+        self._last_command = Twist()
         self._route: Route | None = None
         self._band: Band | None = None
         self._diagnostics: dict[str, float] = {}
@@ -127,6 +137,10 @@ class TebPlanner:
         if self._reached(start):
             self._diagnostics = dict.fromkeys(DIAGNOSTICS, 0.0) | {"cost": math.nan, "goal_reached": 1.0}
             return Twist()
+        turn = NONE
+        if self._oscillation is not None:
+            turn = self._oscillation.update(self._last_command, obs.velocity.wz, obs.t)
+        self._last_command = Twist()  # what teb counts for a cycle that finds no command
         cfg = self.config
         self._route.advance(start, PROGRESS_WINDOW)
         local = self._route.local_plan(
@@ -149,23 +163,24 @@ class TebPlanner:
             cutoff,
         )
         velocity = (obs.velocity.vx, obs.velocity.wz)
-        outcome = self._optimise(band, velocity, local, planning, fresh=not warm, people=people)
+        outcome = self._optimise(band, velocity, local, planning, fresh=not warm, people=people, turn=turn)
         problem = self._problem_with(outcome, sensed, people)
         if problem and warm:
             outcome = self._optimise(self._fresh_band(start, local), velocity, local, planning, fresh=True,
-                                     people=people)
+                                     people=people, turn=turn)
             problem = self._problem_with(outcome, sensed, people)
-        self._record(outcome, reinitialised=bool(problem) or not warm)
+        self._record(outcome, reinitialised=bool(problem) or not warm, turn=turn)
         if problem:
             self._band = None
             raise PlanningFailed(f"TEB: {problem}")
         self._band = outcome.solution.band
         self.last_band = self._band.as_array()
         v, omega = self._band.first_twist()
-        return Twist(
+        self._last_command = Twist(
             vx=float(np.clip(v, -self.limits.max_vel_x_backwards, self.limits.max_vel_x)),
             wz=float(np.clip(omega, -self.limits.max_vel_theta, self.limits.max_vel_theta)),
         )
+        return self._last_command
 
     def diagnostics(self) -> Mapping[str, float]:
         """Of the last cycle: ``status`` (0 converged, 1 stopped at the iteration/time limit with a usable
@@ -173,7 +188,8 @@ class TebPlanner:
         ``band_duration`` (s), ``obstacles`` (distinct scan points in the problem), ``solve_time`` (s,
         IPOPT wall time, all rounds), ``reinitialised`` (1 when the band was built afresh),
         ``goal_reached`` (1 when the robot is within the goal tolerances and the command is zero),
-        ``dynamic_obstacles`` (tracked people in the problem, at most ``max_dynamic_obstacles``)."""
+        ``dynamic_obstacles`` (tracked people in the problem, at most ``max_dynamic_obstacles``),
+        ``preferred_turn`` (the oscillation recovery's turning direction: 1 left, -1 right, 0 none)."""
         return dict(self._diagnostics)
 
     def local_plan(self) -> FloatArray | None:
@@ -217,21 +233,30 @@ class TebPlanner:
         field: ObstacleField,
         fresh: bool,
         people: FloatArray | None = None,
+        turn: int = NONE,
     ) -> Outcome:
         """Rounds of resize, associate, solve; a fresh band, far from any optimum, gets
         :data:`FRESH_BAND_ROUNDS` times ``no_outer_iterations`` rounds. ``people`` (P, 5: x, y, vx, vy,
-        radius), when given, are the dynamic obstacles of the problem with slots for them."""
+        radius), when given, are the dynamic obstacles of the problem with slots for them; ``turn``, when
+        not :data:`~lpbench_teb.oscillation.NONE`, the turning direction the band prefers (unless
+        ``weight_prefer_rotdir`` is 0, as teb then adds no such term)."""
         cfg = self.config
         stop = local.final and not cfg["free_goal_vel"]
         k, affected = int(cfg["obstacles_per_pose"]), int(cfg["obstacle_poses_affected"])
         spec = self.spec if people is None else self.dynamic_spec
+        if turn == NONE or self.config.weights.prefer_rotdir == 0.0:
+            turn = NONE
+        else:
+            if spec not in self._turning_specs:
+                self._turning_specs[spec] = dataclasses.replace(spec, preferred_turn=True)
+            spec = self._turning_specs[spec]
         iterations, solve_time = 0, 0.0
         band = self._resized(band)
         for _ in range(int(cfg["no_outer_iterations"]) * (FRESH_BAND_ROUNDS if fresh else 1)):
             association = field.associate(band.poses, k, affected)
             via, via_on = self._attach_via(band, local.via)
             problem = BandProblem(spec, len(band))
-            solution = problem.solve(band, velocity, stop, association.points, via, via_on, people)
+            solution = problem.solve(band, velocity, stop, association.points, via, via_on, people, turn)
             iterations += solution.iterations
             solve_time += solution.solve_time
             if solution.status == FAILED:
@@ -317,7 +342,7 @@ class TebPlanner:
                 return "the band's first poses collide with a tracked person"
         return ""
 
-    def _record(self, outcome: Outcome, reinitialised: bool) -> None:
+    def _record(self, outcome: Outcome, reinitialised: bool, turn: int) -> None:
         solution = outcome.solution
         self._diagnostics = {
             "status": float(solution.status),
@@ -330,6 +355,7 @@ class TebPlanner:
             "reinitialised": float(reinitialised),
             "goal_reached": 0.0,
             "dynamic_obstacles": float(outcome.dynamic_obstacles),
+            "preferred_turn": float(turn),
         }
 
 

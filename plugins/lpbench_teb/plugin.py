@@ -18,19 +18,22 @@ from typing import Any, Mapping
 from lpbench_core.components import LocalPlannerComponent
 from lpbench_core.hookspecs import hookimpl
 from lpbench_core.robot import RobotModel
+from lpbench_core.scenario import RunSettings
 
 from .config import DEFAULTS
 
 
-def make_teb(params: Mapping[str, Any], robot: RobotModel, settings: Any = None) -> Any:
-    """A :class:`~lpbench_teb.planner.TebPlanner` for ``robot`` with teb-named ``params``. With the trial's
-    run ``settings`` saying people are not tracked, the problems for tracked people are not built up front
-    (they would be when first needed)."""
+def make_teb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings | None = None) -> Any:
+    """A :class:`~lpbench_teb.planner.TebPlanner` for ``robot`` with teb-named ``params``, called every
+    control period of the trial's run ``settings`` (the defaults' when ``None``). With ``settings`` saying
+    people are not tracked, the problems for tracked people are not built up front (they would be when
+    first needed)."""
     from .config import TebConfig
     from .planner import TebPlanner
 
-    tracks_people = True if settings is None else bool(getattr(settings, "track_people", True))
-    return TebPlanner(TebConfig.from_params(params), robot, prebuild_dynamic=tracks_people)
+    tracks_people = settings is None or settings.track_people
+    period = (settings or RunSettings()).control_period
+    return TebPlanner(TebConfig.from_params(params), robot, period, prebuild_dynamic=tracks_people)
 
 
 def check_teb(params: Mapping[str, Any]) -> None:

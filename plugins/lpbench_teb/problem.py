@@ -52,6 +52,10 @@ compromise. Per pose pair i -> i+1 with ``d = p_{i+1} - p_i``:
   (Making ``t_j`` the sum of the interval variables inside the problem was tried: it tripled the time to
   build a problem, and on a crossing the solver used the timing to race a person to the local goal ahead
   of them, and lost.)
+- preferred turning direction (teb's ``EdgePreferRotDir``, only in the problems an oscillation recovery
+  solves, :mod:`lpbench_teb.oscillation`): with the direction ``r`` a parameter (+1 left, -1 right),
+  ``weight_prefer_rotdir * max(0, -r * dth_i)²`` for the first :data:`PREFERRED_TURNS` rotations, ``dth_i``
+  wrapped into (-pi, pi].
 """
 
 from __future__ import annotations
@@ -79,6 +83,8 @@ STOPPED_EARLY = 1
 FAILED = 2
 _SOLVED_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 _EARLY_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded")
+PREFERRED_TURNS = 3
+"""Rotations at the start of the band a preferred turning direction applies to (teb's)."""
 PERSON_FIELDS = 5
 """Columns of a dynamic obstacle: x, y (m, ``map``), vx, vy (m/s, ``map``), radius (m)."""
 
@@ -101,6 +107,8 @@ class ProblemShape:
     """Whether it has the inflation term (``inflation_dist`` > ``min_obstacle_dist``)."""
     dynamic_inflation: bool
     """Whether it has the dynamic obstacles' inflation term (``weight_dynamic_obstacle_inflation`` > 0)."""
+    preferred_turn: bool
+    """Whether it has teb's preferred turning direction (during an oscillation recovery)."""
     max_iter: int
     max_cpu_time: float
     hessian_approximation: str
@@ -123,6 +131,8 @@ class ProblemSpec:
     max_iter: int
     max_cpu_time: float
     hessian_approximation: str
+    preferred_turn: bool = False
+    """Whether the band is made to prefer a turning direction (the problems of an oscillation recovery)."""
 
     @functools.cached_property
     def shape(self) -> ProblemShape:
@@ -135,6 +145,7 @@ class ProblemSpec:
             turning_radius=self.limits.min_turning_radius > 0.0,
             inflation=self.inflation_dist > self.min_obstacle_dist,
             dynamic_inflation=self.weights.dynamic_obstacle_inflation > 0.0,
+            preferred_turn=self.preferred_turn,
             max_iter=self.max_iter,
             max_cpu_time=self.max_cpu_time,
             hessian_approximation=self.hessian_approximation,
@@ -172,6 +183,7 @@ def _symbolic_spec(shape: ProblemShape) -> tuple[ProblemSpec, ca.SX]:
         max_iter=shape.max_iter,
         max_cpu_time=shape.max_cpu_time,
         hessian_approximation=shape.hessian_approximation,
+        preferred_turn=shape.preferred_turn,
     )
     return spec, ca.vertcat(limits, weights, distances)
 
@@ -276,6 +288,14 @@ class _Objective:
             cost += w.dynamic_obstacle_inflation * ca.sumsqr(ca.fmax(0, spec.dynamic_obstacle_inflation_dist - dist))
         return cost
 
+    def preferred_turn(self, th: ca.SX, direction: ca.SX) -> ca.SX:
+        """teb's preferred turning direction on the band's first :data:`PREFERRED_TURNS` rotations (headings
+        ``th`` of all poses, start included): ``direction`` +1 penalises turns to the right, -1 to the left."""
+        k = min(PREFERRED_TURNS, th.shape[0] - 1)
+        dth = th[1 : k + 1] - th[:k]
+        dth = ca.atan2(ca.sin(dth), ca.cos(dth))
+        return self.spec.weights.prefer_rotdir * ca.sumsqr(ca.fmax(0, -direction * dth))
+
 
 @functools.lru_cache(maxsize=None)
 def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
@@ -304,6 +324,10 @@ def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
         people = ca.SX.sym("people", shape.dynamic_obstacles * PERSON_FIELDS)
         cost += objective.dynamic_obstacles(q[:m], q[m : 2 * m], q[2 * m :], times, people)
         parameters += [times, people]
+    if shape.preferred_turn:
+        direction = ca.SX.sym("direction")
+        cost += objective.preferred_turn(th, direction)
+        parameters.append(direction)
     parameters.append(objective.settings)
     nlp = {"x": ca.vertcat(q, dt), "p": ca.vertcat(*parameters), "f": cost}
     options = {
@@ -348,6 +372,7 @@ class BandProblem:
         via: FloatArray,
         via_on: FloatArray,
         people: FloatArray | None = None,
+        turn: int = 0,
     ) -> Solution:
         """Optimise ``band`` (its inner poses and intervals are the initial guess, its ends are fixed).
 
@@ -355,7 +380,8 @@ class BandProblem:
         ``via`` (N-2, 2) are ``map`` points per inner pose, ``via_on`` (N-2,) 1 where a via-point applies;
         ``people`` (at most ``spec.dynamic_obstacles`` rows of x, y (m), vx, vy (m/s), radius (m) in
         ``map``, now) the dynamic obstacles of a problem built with slots for them, predicted to the times
-        of ``band``'s poses.
+        of ``band``'s poses; ``turn`` the direction (+1 left, -1 right) a problem built with the preferred
+        turning direction prefers.
         """
         if len(band) != self.size:
             raise ValueError(f"band of {len(band)} poses given to the problem for {self.size}")
@@ -375,6 +401,10 @@ class BandProblem:
             parts.append(dynamic_slots(people, self.spec.dynamic_obstacles, band.poses[0]).ravel(order="F"))
         elif people is not None and len(people):
             raise ValueError("dynamic obstacles given to a problem built without slots for them")
+        if self.spec.preferred_turn:
+            parts.append([float(turn)])
+        elif turn:
+            raise ValueError("a turning direction given to a problem built without the preferred turn")
         parts.append(self.spec.numbers)
         p = np.concatenate(parts)
         began = time.perf_counter()

@@ -1,8 +1,9 @@
-"""Two terms of the band's objective, with real IPOPT solves of the band problem: the via-point term
+"""Terms of the band's objective, with real IPOPT solves of the band problem: the via-point term
 (``weight_viapoint * |p_j - via_j|²``) and the car-like turning-radius term
-(``weight_kinematics_turning_radius * max(0, min_turning_radius |dth| - |d|)²``). Each is checked as a
+(``weight_kinematics_turning_radius * max(0, min_turning_radius |dth| - |d|)²``), each checked as a
 value (the objective at the initial band, with the term and without) and as behaviour (what the optimised
-band does with it and without it)."""
+band does with it and without it); and the preferred turning direction of an oscillation recovery, as a
+value (its behaviour is in ``test_oscillation.py``)."""
 
 from __future__ import annotations
 
@@ -40,18 +41,19 @@ def straight_band(goal: tuple[float, float, float]) -> Band:
     return Band(np.linspace([0.0, 0.0, 0.0], goal, SIZE), np.full(SIZE - 1, 0.3))
 
 
-def solve(spec: ProblemSpec, band: Band, via: np.ndarray | None = None) -> Solution:
-    """``band`` optimised from rest to a stop, with no obstacle near (every obstacle point 1 km away) and
-    a via-point on every inner pose when ``via`` (SIZE-2, 2) is given."""
+def solve(spec: ProblemSpec, band: Band, via: np.ndarray | None = None, turn: int = 0) -> Solution:
+    """``band`` optimised from rest to a stop, with no obstacle near (every obstacle point 1 km away), a
+    via-point on every inner pose when ``via`` (SIZE-2, 2) is given, and the preferred turning direction
+    ``turn`` of a spec with one."""
     inner = SIZE - 2
     far = np.full((inner, spec.obstacles_per_pose, 2), 1e3)
     targets, on = (np.zeros((inner, 2)), np.zeros(inner)) if via is None else (via, np.ones(inner))
-    return BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, far, targets, on)
+    return BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, far, targets, on, turn=turn)
 
 
-def initial_cost(spec: ProblemSpec, band: Band, via: np.ndarray | None = None) -> float:
+def initial_cost(spec: ProblemSpec, band: Band, via: np.ndarray | None = None, turn: int = 0) -> float:
     """The objective at ``band`` itself: IPOPT stopped before its first iteration."""
-    return solve(dataclasses.replace(spec, max_iter=0), band, via).cost
+    return solve(dataclasses.replace(spec, max_iter=0), band, via, turn).cost
 
 
 def arc_via_points(band: Band) -> np.ndarray:
@@ -109,6 +111,22 @@ def test_a_car_like_band_turns_no_tighter_than_the_minimum_radius(robot):
     # The quarter circle of radius RADIUS reaches the goal turning at exactly that radius: with the term
     # weighted well above the time cost the band keeps to it, within the 5 % a shorter time buys.
     assert turning_radii(car.band).min() >= 0.95 * RADIUS
+
+
+@pytest.mark.parametrize("tracked_people", [False, True], ids=["static", "with-people-slots"])
+def test_the_preferred_turn_weighs_the_turns_against_it_among_the_band_s_first_three(robot, tracked_people):
+    planner = make_teb({**DEFAULTS, "min_samples": SIZE, "max_samples": SIZE, "weight_prefer_rotdir": 7.0}, robot)
+    plain = planner.dynamic_spec if tracked_people else planner.spec
+    turning = dataclasses.replace(plain, preferred_turn=True)
+    band = straight_band((3.0, 0.0, 0.0))
+    band.poses[1:5, 2] = [-0.2, -0.1, 0.3, -0.4]  # rotations -0.2, +0.1, +0.4, then -0.7 (not counted) and more
+    left = 7.0 * 0.2**2  # preferring left, the right turns weigh
+    right = 7.0 * (0.1**2 + 0.4**2)
+    base = initial_cost(plain, band)
+    assert initial_cost(turning, band, turn=1) - base == pytest.approx(left, rel=1e-9)
+    assert initial_cost(turning, band, turn=-1) - base == pytest.approx(right, rel=1e-9)
+    with pytest.raises(ValueError, match="turning direction"):
+        solve(plain, band, turn=1)
 
 
 def test_a_band_of_start_and_goal_alone_is_resized_to_the_fewest_poses_a_problem_takes(robot):
