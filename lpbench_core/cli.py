@@ -35,7 +35,7 @@ from .params import parse_assignments, read_param_file
 from .registry import Registry, kind_label
 from .results import ResultsStore, StoreWriteError, TrialRecord
 from .robot import load_robot
-from .runner import run_trial
+from .runner import component_configs, resolve, run_trial
 from .scenario import ComponentConfig, RunSettings, Scenario
 from .store_owner import SINGLE_TRIALS, Claim
 from .printed_compare import print_comparison
@@ -265,6 +265,8 @@ def trial(world: str, variant: str, task: str | None, planner: str, global_plann
         simulator=ComponentConfig(simulator, groups["sim"]),
         settings=RunSettings.from_mapping(groups["run"]),
     )
+    for kind, config in component_configs(scenario).items():  # a mistake in them stops before --out is made
+        resolve(registry, kind, config)
     robot = load_robot()
     check_task_room(registry.world(world), variant, task, robot.footprint, "lpbench trial")
     cell = f"{world}/{variant}|{planner}"
