@@ -31,6 +31,9 @@ class Component:
     - ``defaults`` are its parameters with their default values (the keys a user may set);
     - ``ignored`` are parameter names, or ``fnmatch`` patterns such as ``"*.enabled"``, that a user's file
       may hold and that the component accepts and ignores (settings of another implementation);
+    - ``fixed`` maps settings of the implementation the component reproduces, which it models at one value
+      only, to that value (teb's ``enable_homotopy_class_planning: false``): a user's file may give that
+      value, which is accepted and dropped; any other is refused as not modelled;
     - ``module`` is the module the factory imports to build the component (``lpbench_dwb.planner``), so
       that ``lpbench plugins`` can tell a component whose code cannot be imported without building it;
       empty when that is the factory's own module;
@@ -44,6 +47,7 @@ class Component:
     description: str
     defaults: Mapping[str, Any] = field(default_factory=dict)
     ignored: tuple[str, ...] = ()
+    fixed: Mapping[str, Any] = field(default_factory=dict)
     module: str = ""
     check: Callable[[Mapping[str, Any]], None] | None = None
     kind: Kind = field(init=False, default="simulator")
@@ -53,11 +57,12 @@ class Component:
             raise ValueError(f"component name {self.name!r} must be letters, digits, '_' or '-'")
         object.__setattr__(self, "defaults", _frozen(self.defaults))
         object.__setattr__(self, "ignored", tuple(self.ignored))
+        object.__setattr__(self, "fixed", _frozen(self.fixed))
 
     def parameters(self, overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
         """The defaults updated with ``overrides``, checked by type (see
         :func:`~lpbench_core.params.merge_params`) and by the component's own ``check``."""
-        merged = merge_params(self.defaults, overrides, where, self.ignored)
+        merged = merge_params(self.defaults, overrides, where, self.ignored, self.fixed)
         if self.check is not None:
             try:
                 self.check(merged)

@@ -115,15 +115,37 @@ def is_ignored(name: str, ignored: Iterable[str]) -> bool:
 
 
 def merge_params(defaults: Mapping[str, Any], overrides: Mapping[str, Any], where: str,
-                 ignored: Iterable[str] = ()) -> dict[str, Any]:
+                 ignored: Iterable[str] = (), fixed: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """``defaults`` updated with ``overrides``, less the keys the component accepts and ignores (names or
-    patterns in ``ignored``); any other unknown key, or a value of the wrong type, is a UserError."""
+    patterns in ``ignored``) and the keys of ``fixed`` given the one value the component behaves as with.
+    A ``fixed`` key with another value is a UserError naming all such keys at once; so is any other unknown
+    key, or a value of the wrong type."""
     merged = dict(defaults)
-    ignored = tuple(ignored)
+    ignored, fixed = tuple(ignored), fixed or {}
+    unmodelled = []
     for name, value in overrides.items():
-        if name not in defaults:
-            if is_ignored(name, ignored):
-                continue
+        if name in defaults:
+            merged[name] = _coerce(name, defaults[name], value, where)
+        elif name in fixed:
+            if not _same_setting(value, fixed[name]):
+                unmodelled.append(f"{name} {_yaml_scalar(value)} (it runs as with {_yaml_scalar(fixed[name])})")
+        elif not is_ignored(name, ignored):
             raise UserError(f"{where}: " + unknown_name_message("parameter", name, defaults))
-        merged[name] = _coerce(name, defaults[name], value, where)
+    if unmodelled:
+        raise UserError(f"{where}: settings it does not model: {'; '.join(unmodelled)}; set them so, or leave them out")
     return merged
+
+
+def _same_setting(value: Any, fixed: Any) -> bool:
+    """Whether ``value`` (as a user wrote it) is the setting ``fixed``: booleans only equal booleans,
+    numbers equal numbers of the same value (``1`` is ``1.0``)."""
+    if isinstance(fixed, bool) or isinstance(value, bool):
+        return value is fixed
+    if isinstance(fixed, (int, float)):
+        return isinstance(value, (int, float)) and float(value) == float(fixed)
+    return bool(value == fixed)
+
+
+def _yaml_scalar(value: Any) -> str:
+    """``value`` as YAML writes a scalar (``true``, ``2.0``, ``''``)."""
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()

@@ -30,17 +30,23 @@ carries over, with these exceptions:
 
 teb's oscillation recovery is modelled, with teb's keys and defaults (``oscillation_recovery`` and the
 ``oscillation_*`` keys, ``weight_prefer_rotdir``; see :mod:`lpbench_teb.oscillation`). These parts of
-teb_local_planner are not, and a file that sets their keys is refused (unknown parameter), so that no one
-benchmarks a feature they believe is on:
+teb_local_planner are not (:data:`FIXED`): a teb file may set their keys to the value lpbench's TEB
+behaves as with, and any other value is refused as not modelled, so that no one benchmarks a feature they
+believe is on:
 
-- homotopy-class planning (``enable_homotopy_class_planning``, on in teb, and the keys that go with it):
-  teb optimises bands in several homotopy classes and follows the cheapest; lpbench's TEB optimises the
-  one band along the global path, as teb does with it off;
+- homotopy-class planning (``enable_homotopy_class_planning``, on in teb): teb optimises bands in several
+  homotopy classes and follows the cheapest; lpbench's TEB optimises the one band along the global path,
+  as teb does with it off;
 - ``weight_adapt_factor``: teb multiplies the obstacle weight by it (2) in each outer round; lpbench's
-  weights stay as set, and its rounds stop once a solve converges (:mod:`lpbench_teb.planner`);
-- ``shrink_horizon_backup`` (teb halves its horizon for a while after an infeasible band),
-  ``obstacle_cost_exponent``, the costmap converter, and the holonomic (``max_vel_y``) and car-like
-  (``wheelbase``, ``cmd_angle_instead_rotvel``) command interfaces.
+  weights stay as set (as with 1), and its rounds stop once a solve converges (:mod:`lpbench_teb.planner`);
+- ``shrink_horizon_backup`` (teb halves its horizon for a while after an infeasible band), divergence
+  detection, ``obstacle_cost_exponent`` other than 1, a costmap converter, backwards initial bands, the
+  exact arc length, and the holonomic (``max_vel_y``) and car-like (``cmd_angle_instead_rotvel``) command
+  interfaces.
+
+The keys that only configure a part that is off (the homotopy classes' own, ``shrink_horizon_min_duration``,
+the converter's rate, the holonomic weights, ``wheelbase``) and those that only publish or print are
+accepted and ignored (:data:`IGNORED`).
 
 This module imports nothing heavy: ``plugin.py`` reads :data:`DEFAULTS` at registration time.
 """
@@ -130,6 +136,40 @@ DEFAULTS: dict[str, Any] = {
     "ipopt.max_cpu_time": 0.5,
     "ipopt.hessian_approximation": "exact",
 }
+
+FIXED: dict[str, Any] = {
+    "enable_homotopy_class_planning": False,
+    "weight_adapt_factor": 1.0,
+    "obstacle_cost_exponent": 1.0,
+    "shrink_horizon_backup": False,
+    "divergence_detection_enable": False,
+    "costmap_converter_plugin": "",
+    "allow_init_with_backwards_motion": False,
+    "exact_arc_length": False,
+    "complete_global_plan": True,
+    "legacy_obstacle_association": False,
+    "optimization_activate": True,
+    "max_vel_y": 0.0,
+    "cmd_angle_instead_rotvel": False,
+    "is_footprint_dynamic": False,
+}
+"""teb keys lpbench's TEB models at one value only: the value it behaves as with (see the module docstring)."""
+
+IGNORED = (
+    # homotopy-class planning, off (FIXED)
+    "enable_multithreading", "simple_exploration", "max_number_classes", "selection_*", "switching_blocking_period",
+    "roadmap_graph_*", "h_signature_*", "obstacle_keypoint_offset", "obstacle_heading_threshold",
+    "viapoints_all_candidates", "delete_detours_backwards", "detours_orientation_tolerance",
+    "length_start_orientation_vector", "max_ratio_detours_duration_best_duration",
+    # parts that are off (FIXED), and a diff drive's unused holonomic and car-like settings
+    "shrink_horizon_min_duration", "divergence_detection_max_chi_squared", "costmap_converter_spin_thread",
+    "costmap_converter_rate", "acc_lim_y", "weight_max_vel_y", "weight_acc_lim_y", "wheelbase",
+    # output only
+    "publish_feedback", "optimization_verbose", "visualize_hc_graph", "visualize_with_time_as_z_axis_scale",
+    # ROS-side pruning of the global plan behind the robot; lpbench's route follows the robot's progress
+    "global_plan_prune_distance",
+)
+"""teb keys accepted and ignored: they configure parts that are off, publish, or prune ROS messages."""
 
 
 @dataclass(frozen=True)

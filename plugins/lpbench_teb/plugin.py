@@ -20,7 +20,7 @@ from lpbench_core.hookspecs import hookimpl
 from lpbench_core.robot import RobotModel
 from lpbench_core.scenario import RunSettings
 
-from .config import DEFAULTS
+from .config import DEFAULTS, FIXED, IGNORED
 
 
 def make_teb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings | None = None) -> Any:
@@ -52,6 +52,8 @@ def lpbench_local_planners() -> list[LocalPlannerComponent]:
             factory=make_teb,
             description="Timed elastic band (Rösmann et al.): time-optimal band optimised with IPOPT via CasADi",
             defaults=DEFAULTS,
+            ignored=IGNORED,
+            fixed=FIXED,
             module="lpbench_teb.planner",
             check=check_teb,
         )

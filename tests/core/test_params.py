@@ -62,3 +62,38 @@ def test_an_undeclared_key_is_still_refused(tmp_path, line, error):
 
 def test_an_ignored_key_is_accepted_from_the_command_line_too():
     assert MPPI_LIKE.parameters({"motion_model": "Omni", "vx_max": 0.8}, "--set") == {**MPPI_LIKE.defaults, "vx_max": 0.8}
+
+
+ONE_BAND = LocalPlannerComponent(
+    "one_band",
+    factory=lambda params, robot: None,
+    description="models teb's band without its homotopy classes and obstacle weight growth",
+    defaults={"max_vel_x": 0.4, "weight_obstacle": 50.0},
+    fixed={"enable_homotopy_class_planning": False, "weight_adapt_factor": 1.0, "costmap_converter_plugin": ""},
+)
+
+
+def test_a_fixed_setting_at_the_value_the_component_runs_as_with_is_accepted_and_dropped():
+    given = {"enable_homotopy_class_planning": False, "weight_adapt_factor": 1, "costmap_converter_plugin": "",
+             "max_vel_x": 0.8}
+    assert ONE_BAND.parameters(given, "--set") == {"max_vel_x": 0.8, "weight_obstacle": 50.0}
+
+
+def test_fixed_settings_at_other_values_are_refused_together_in_one_line():
+    given = {"enable_homotopy_class_planning": True, "weight_adapt_factor": 2, "max_vel_x": 0.8}
+    with pytest.raises(UserError) as refused:
+        ONE_BAND.parameters(given, "local planner 'one_band'")
+    assert str(refused.value) == (
+        "local planner 'one_band': settings it does not model: enable_homotopy_class_planning true (it runs as "
+        "with false); weight_adapt_factor 2 (it runs as with 1.0); set them so, or leave them out"
+    )
+
+
+@pytest.mark.parametrize(("name", "value"), [
+    ("enable_homotopy_class_planning", 0),  # a number is not a boolean
+    ("weight_adapt_factor", True),  # nor a boolean a number
+    ("costmap_converter_plugin", "costmap_converter::CostmapToPolygonsDBSMCCH"),
+])
+def test_a_fixed_setting_matches_only_its_own_kind_of_value(name, value):
+    with pytest.raises(UserError, match=f"does not model: {name} "):
+        ONE_BAND.parameters({name: value}, "--set")
