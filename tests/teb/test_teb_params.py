@@ -10,7 +10,8 @@ import pytest
 
 from lpbench_core.errors import UserError
 from lpbench_core.params import read_param_file
-from lpbench_teb.plugin import lpbench_local_planners, make_teb
+from lpbench_teb.config import TebConfig
+from lpbench_teb.plugin import lpbench_local_planners
 
 TEB_FILE = Path(__file__).resolve().parents[1] / "data" / "teb_diff_drive_params.yaml"
 UNMODELLED = {"enable_homotopy_class_planning": "False", "weight_adapt_factor": "1",
@@ -47,16 +48,17 @@ def test_the_tutorial_file_is_refused_naming_each_setting_lpbench_s_teb_does_not
     assert message.count(" (it runs as with ") == len(UNMODELLED)
 
 
-def test_with_those_settings_at_lpbench_s_values_the_file_configures_the_planner(tmp_path, robot):
+def test_with_those_settings_at_lpbench_s_values_the_file_configures_the_planner(tmp_path):
     component = teb()
     params = component.parameters(read_param_file(edited(tmp_path), component.defaults), "local planner 'teb'")
     assert set(params) == set(component.defaults)  # every ignored and fixed key dropped
     assert (params["max_vel_x"], params["max_vel_theta"], params["acc_lim_x"]) == (0.4, 0.3, 0.5)
-    assert (params["min_obstacle_dist"], params["weight_obstacle"], params["obstacle_poses_affected"]) == (0.25, 100.0, 15)
+    obstacles = (params["min_obstacle_dist"], params["weight_obstacle"], params["obstacle_poses_affected"])
+    assert obstacles == (0.25, 100.0, 15)
     assert params["footprint_model.type"] == "point" and params["max_samples"] == 500
     assert params["oscillation_recovery"] is True and params["oscillation_filter_duration"] == 10.0
-    planner = make_teb(params, robot)
-    assert planner.spec.weights.obstacle == 100.0 and planner.spec.limits.max_vel_x == 0.4
+    config = TebConfig.from_params(params)  # the planner's typed view (building it would compile 76 band sizes)
+    assert config.weights.obstacle == 100.0 and config.limits.max_vel_x == 0.4
 
 
 def test_lpbench_trial_with_the_tutorial_file_stops_before_the_trial_with_one_line(tmp_path):
