@@ -78,10 +78,10 @@ def crowd_campaign(folder: Path) -> Path:
 
 
 CAMPAIGNS = Path(__file__).resolve().parents[2] / "campaigns"
-BARN_WORLDS = ("barn_0000", "barn_0004", "barn_0035", "barn_0037", "barn_0039", "barn_0042")
+BARN_WORLDS = ("barn_0000", "barn_0004", "barn_0037", "barn_0039", "barn_0046", "barn_0047")
 """Six of the shipped BARN worlds (campaigns/barn_worlds), enough for a report by difficulty in three bins:
-from the easiest quarter to the hardest, with quick trials, and in four of them one planner reaches the
-goal and the other does not (at barn.yaml's seeds, first trial)."""
+from the easiest quarter to the hardest, with quick trials, and in three of them one planner reaches the
+goal and the other does not (at barn.yaml's seeds, first trial: DWB does, TEB does not)."""
 
 
 def barn_campaign(folder: Path) -> Path:
