@@ -38,7 +38,7 @@ class OscillationRecovery:
     v_eps: float
     omega_eps: float
     min_duration: float
-    direction: int = NONE
+    direction: int = field(default=NONE, init=False)
     _v: deque[float] = field(init=False)
     _omega: deque[float] = field(init=False)
     _last_detected: float = field(default=-math.inf, init=False)

@@ -244,12 +244,12 @@ class TebPlanner:
         stop = local.final and not cfg["free_goal_vel"]
         k, affected = int(cfg["obstacles_per_pose"]), int(cfg["obstacle_poses_affected"])
         spec = self.spec if people is None else self.dynamic_spec
-        if turn == NONE or self.config.weights.prefer_rotdir == 0.0:
-            turn = NONE
-        else:
+        if turn != NONE and self.config.weights.prefer_rotdir > 0.0:
             if spec not in self._turning_specs:
                 self._turning_specs[spec] = dataclasses.replace(spec, preferred_turn=True)
             spec = self._turning_specs[spec]
+        else:
+            turn = NONE
         iterations, solve_time = 0, 0.0
         band = self._resized(band)
         for _ in range(int(cfg["no_outer_iterations"]) * (FRESH_BAND_ROUNDS if fresh else 1)):
