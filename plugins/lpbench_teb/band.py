@@ -116,11 +116,11 @@ class Band:
             poses = np.column_stack([np.interp(t_new, t, self.poses[:, i]) for i in range(3)])
         return Band(poses, np.diff(t_new))
 
-    def first_twist(self) -> tuple[float, float]:
-        """The velocity (m/s, rad/s) that drives from the first pose to the second in the first interval:
-        signed distance along the start heading over ``dt``, and heading change over ``dt``."""
-        d = self.poses[1] - self.poses[0]
+    def twist_to(self, index: int, dt: float) -> tuple[float, float]:
+        """The velocity (m/s, rad/s) that drives from the first pose to pose ``index`` in ``dt`` s: signed
+        distance along the start heading over ``dt``, and heading change over ``dt``."""
+        d = self.poses[index] - self.poses[0]
         dist = float(np.hypot(d[0], d[1]))
         forward = d[0] * np.cos(self.poses[0, 2]) + d[1] * np.sin(self.poses[0, 2])
         sign = 1.0 if forward >= 0.0 else -1.0
-        return sign * dist / float(self.dts[0]), float(d[2]) / float(self.dts[0])
+        return sign * dist / dt, float(d[2]) / dt

@@ -39,14 +39,28 @@ believe is on:
   as teb does with it off;
 - ``weight_adapt_factor``: teb multiplies the obstacle weight by it (2) in each outer round; lpbench's
   weights stay as set (as with 1), and its rounds stop once a solve converges (:mod:`lpbench_teb.planner`);
+- ``obstacle_association_force_inclusion_factor``: teb ties every obstacle within this factor (1.5) times
+  ``min_obstacle_dist`` of a pose to that pose, and farther ones (up to the cutoff) to their nearest poses
+  only; lpbench's TEB ties each pose to its ``obstacles_per_pose`` nearest scan points within the cutoff
+  (a fixed number of slots, so that one compiled problem serves every cycle), its stand-in for teb's
+  association at the default factor;
+- the speed limit near static obstacles (``weight_velocity_obstacle_ratio``, 0 in teb: off);
 - ``shrink_horizon_backup`` (teb halves its horizon for a while after an infeasible band), divergence
-  detection, ``obstacle_cost_exponent`` other than 1, a costmap converter, backwards initial bands, the
-  exact arc length, and the holonomic (``max_vel_y``) and car-like (``cmd_angle_instead_rotvel``) command
-  interfaces.
+  detection (``divergence_detection``, as teb's parameter server names it, or
+  ``divergence_detection_enable``), ``obstacle_cost_exponent`` other than 1, a costmap converter,
+  backwards initial bands, the exact arc length, and the holonomic (``max_vel_y``) and car-like
+  (``cmd_angle_instead_rotvel``) command interfaces.
 
 The keys that only configure a part that is off (the homotopy classes' own, ``shrink_horizon_min_duration``,
-the converter's rate, the holonomic weights, ``wheelbase``) and those that only publish or print are
-accepted and ignored (:data:`IGNORED`).
+the converter's rate, the holonomic weights, ``wheelbase``, ``obstacle_proximity_*``, the polygon
+footprint's ``footprint_model.vertices``) and those that only publish or print are accepted and ignored
+(:data:`IGNORED`); a file's ROS topics, frames and transforms are dropped as any component's are.
+
+How teb turns a band into a command, checks it and stops at the goal is modelled with teb's keys and
+defaults (:mod:`lpbench_teb.command`, :mod:`lpbench_teb.planner`): ``control_look_ahead_poses``,
+``prevent_look_ahead_poses_near_goal``, ``use_proportional_saturation``, ``max_vel_trans`` (0: as
+``max_vel_x``); ``feasibility_check_no_poses`` (-1: every pose), ``feasibility_check_lookahead_distance``
+(-1: off), ``min_resolution_collision_check_angular``; ``trans_stopped_vel`` and ``theta_stopped_vel``.
 
 This module imports nothing heavy: ``plugin.py`` reads :data:`DEFAULTS` at registration time.
 """
@@ -76,6 +90,10 @@ DEFAULTS: dict[str, Any] = {
     "force_reinit_new_goal_dist": 1.0,
     "force_reinit_new_goal_angular": 0.5 * math.pi,
     "feasibility_check_no_poses": 5,
+    "feasibility_check_lookahead_distance": -1.0,
+    "min_resolution_collision_check_angular": math.pi,
+    "control_look_ahead_poses": 1,
+    "prevent_look_ahead_poses_near_goal": 0,
     # Robot (MiR100 limits, see the module docstring)
     "max_vel_x": 1.0,
     "max_vel_x_backwards": 0.2,
@@ -83,6 +101,8 @@ DEFAULTS: dict[str, Any] = {
     "acc_lim_x": 2.0,
     "acc_lim_theta": 2.5,
     "min_turning_radius": 0.0,
+    "max_vel_trans": 0.0,
+    "use_proportional_saturation": False,
     "footprint_model.type": "line",
     "footprint_model.radius": 0.2,
     "footprint_model.line_start": None,
@@ -95,6 +115,8 @@ DEFAULTS: dict[str, Any] = {
     "xy_goal_tolerance": 0.2,
     "yaw_goal_tolerance": 0.2,
     "free_goal_vel": False,
+    "trans_stopped_vel": 0.1,
+    "theta_stopped_vel": 0.1,
     # Obstacles
     "min_obstacle_dist": 0.5,
     "inflation_dist": 0.6,
@@ -143,11 +165,14 @@ FIXED: dict[str, Any] = {
     "obstacle_cost_exponent": 1.0,
     "shrink_horizon_backup": False,
     "divergence_detection_enable": False,
+    "divergence_detection": False,
     "costmap_converter_plugin": "",
     "allow_init_with_backwards_motion": False,
     "exact_arc_length": False,
     "complete_global_plan": True,
     "legacy_obstacle_association": False,
+    "obstacle_association_force_inclusion_factor": 1.5,
+    "weight_velocity_obstacle_ratio": 0.0,
     "optimization_activate": True,
     "max_vel_y": 0.0,
     "cmd_angle_instead_rotvel": False,
@@ -160,10 +185,11 @@ IGNORED = (
     "enable_multithreading", "simple_exploration", "max_number_classes", "selection_*", "switching_blocking_period",
     "roadmap_graph_*", "h_signature_*", "obstacle_keypoint_offset", "obstacle_heading_threshold",
     "viapoints_all_candidates", "delete_detours_backwards", "detours_orientation_tolerance",
-    "length_start_orientation_vector", "max_ratio_detours_duration_best_duration",
+    "length_start_orientation_vector", "max_ratio_detours_duration_best_duration", "max_number_plans_in_current_class",
     # parts that are off (FIXED), and a diff drive's unused holonomic and car-like settings
     "shrink_horizon_min_duration", "divergence_detection_max_chi_squared", "costmap_converter_spin_thread",
     "costmap_converter_rate", "acc_lim_y", "weight_max_vel_y", "weight_acc_lim_y", "wheelbase",
+    "obstacle_proximity_*", "footprint_model.vertices",
     # output only
     "publish_feedback", "optimization_verbose", "visualize_hc_graph", "visualize_with_time_as_z_axis_scale",
     # ROS-side pruning of the global plan behind the robot; lpbench's route follows the robot's progress
@@ -226,7 +252,8 @@ class TebConfig:
 
 
 def _check(p: Mapping[str, Any]) -> None:
-    positive = ("dt_ref", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "max_global_plan_lookahead_dist")
+    positive = ("dt_ref", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "max_global_plan_lookahead_dist",
+                "min_resolution_collision_check_angular")
     for key in positive:
         if not float(p[key]) > 0.0:
             raise UserError(f"teb: {key} must be positive, got {p[key]}")
@@ -236,10 +263,12 @@ def _check(p: Mapping[str, Any]) -> None:
         raise UserError("teb: need 3 <= min_samples <= max_samples")
     for key in ("dynamic_obstacle_inflation_dist", "dynamic_obstacle_clearing_margin", "weight_dynamic_obstacle",
                 "weight_dynamic_obstacle_inflation", "weight_prefer_rotdir", "oscillation_v_eps",
-                "oscillation_omega_eps", "oscillation_recovery_min_duration", "oscillation_filter_duration"):
+                "oscillation_omega_eps", "oscillation_recovery_min_duration", "oscillation_filter_duration",
+                "max_vel_trans", "trans_stopped_vel", "theta_stopped_vel", "prevent_look_ahead_poses_near_goal"):
         if not float(p[key]) >= 0.0:
             raise UserError(f"teb: {key} must not be negative, got {p[key]}")
-    for key in ("no_inner_iterations", "no_outer_iterations", "obstacles_per_pose", "max_dynamic_obstacles"):
+    for key in ("no_inner_iterations", "no_outer_iterations", "obstacles_per_pose", "max_dynamic_obstacles",
+                "control_look_ahead_poses"):
         if int(p[key]) < 1:
             raise UserError(f"teb: {key} must be at least 1, got {p[key]}")
     if p["footprint_model.type"] not in FOOTPRINT_TYPES:

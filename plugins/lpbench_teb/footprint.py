@@ -13,7 +13,8 @@ is ``|point - segment| - r``:
 Default for lpbench's robot (0.90 m x 0.586 m MiR100 base): ``line`` along the base's long axis, from
 ``x_min + w/2`` to ``x_max - w/2`` (±0.157 m), so with teb's ``min_obstacle_dist`` 0.5 m the long sides and
 the ends keep 0.5 - 0.293 = 0.207 m and the corners about 0.09 m of clearance. The collision test of
-the first poses (:func:`footprint_collides`) always uses the robot's true polygon.
+the first poses (:func:`footprint_collides`, at the poses :func:`densified` gives) always uses the robot's
+true polygon.
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from lpbench_core.geometry import FloatArray, Footprint
+from lpbench_core.geometry import FloatArray, Footprint, wrap_angle
+
+from .band import split_intervals
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,19 @@ def _long_axis(footprint: Footprint) -> tuple[tuple[float, float], tuple[float, 
     if x0 > x1:
         x0 = x1 = (lo[0] + hi[0]) / 2.0
     return (float(x0), y), (float(x1), y)
+
+
+def densified(poses: FloatArray, step: float, angular: float) -> FloatArray:
+    """``poses`` (K, C >= 3: x, y, theta, then any further columns such as time) with rows interpolated in
+    between so consecutive ones are at most ``step`` (m) and ``angular`` (rad) apart, as teb checks the
+    footprint between band poses further apart than its inscribed radius or
+    ``min_resolution_collision_check_angular``."""
+    gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    turns = np.abs(wrap_angle(np.diff(poses[:, 2])))
+    pieces = np.maximum(np.maximum(np.ceil(gaps / step), np.ceil(turns / angular)), 1)
+    seg, frac = split_intervals(pieces.astype(int))
+    inner = poses[seg] + frac[:, None] * (poses[seg + 1] - poses[seg])
+    return np.vstack([inner, poses[-1:]])
 
 
 def footprint_collides(footprint: Footprint, poses: FloatArray, points: FloatArray) -> np.ndarray:

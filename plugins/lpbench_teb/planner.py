@@ -12,10 +12,16 @@ Each :meth:`TebPlanner.compute`:
    ``no_inner_iterations`` iterations and ``ipopt.max_cpu_time`` s, stopping early once a solve
    converges and the band needs no resizing. The time limit is a safety net: a solve it cuts short
    depends on the machine's speed, which the iteration limit alone would not;
-4. checks the first ``feasibility_check_no_poses`` poses after the start for footprint collisions with
-   the scan; a failed solve or a colliding band is retried once from a fresh band, then
+4. checks the first ``feasibility_check_no_poses`` poses after the start (all with -1), and with
+   ``feasibility_check_lookahead_distance`` those before the first pose farther than that from the
+   start, whatever their number (as teb's code does), for footprint collisions with the scan; a failed
+   solve or a colliding band is retried once from a fresh band, then
    :class:`~lpbench_core.errors.PlanningFailed` is raised;
-5. commands the velocity of the band's first interval, clipped to the limits.
+5. commands the velocity towards a pose of the band, saturated to the limits (:mod:`lpbench_teb.command`).
+
+A cycle that starts within ``xy_goal_tolerance`` and ``yaw_goal_tolerance`` of the goal, with the odometry's
+speed and turn rate at most ``trans_stopped_vel`` and ``theta_stopped_vel`` (or whatever they are, with
+``free_goal_vel``), commands zero: the goal is reached.
 
 Before step 1 teb's oscillation recovery (:mod:`lpbench_teb.oscillation`) takes the previous command;
 while it prefers a turning direction, the solves of step 3 are those of problems with that preference.
@@ -52,9 +58,10 @@ from lpbench_core.observation import Observation
 from lpbench_core.people import TrackedPeople
 from lpbench_core.robot import RobotModel
 
-from .band import Band, split_intervals
+from .band import Band
+from .command import CommandRule
 from .config import TebConfig
-from .footprint import footprint_collides, footprint_model, footprint_touches_discs
+from .footprint import densified, footprint_collides, footprint_model, footprint_touches_discs
 from .obstacles import ObstacleField
 from .oscillation import NONE, OscillationRecovery
 from .problem import FAILED, SOLVED, BandProblem, ProblemSpec, Solution, built_solver, predicted_positions
@@ -91,6 +98,7 @@ class TebPlanner:
         self.config = config
         self.robot = robot
         self.limits = config.limits
+        self.command_rule = CommandRule.from_config(config)
         self.spec = ProblemSpec(
             limits=config.limits,
             weights=config.weights,
@@ -134,7 +142,7 @@ class TebPlanner:
         if self._route is None:
             raise PlanningFailed("TEB has no global plan")
         start = obs.pose
-        if self._reached(start):
+        if self._reached(obs):
             self._diagnostics = dict.fromkeys(DIAGNOSTICS, 0.0) | {"cost": math.nan, "goal_reached": 1.0}
             return Twist()
         turn = NONE
@@ -175,11 +183,7 @@ class TebPlanner:
             raise PlanningFailed(f"TEB: {problem}")
         self._band = outcome.solution.band
         self.last_band = self._band.as_array()
-        v, omega = self._band.first_twist()
-        self._last_command = Twist(
-            vx=float(np.clip(v, -self.limits.max_vel_x_backwards, self.limits.max_vel_x)),
-            wz=float(np.clip(omega, -self.limits.max_vel_theta, self.limits.max_vel_theta)),
-        )
+        self._last_command = self.command_rule.command(self._band)
         return self._last_command
 
     def diagnostics(self) -> Mapping[str, float]:
@@ -210,11 +214,16 @@ class TebPlanner:
 
     # -- internals ----------------------------------------------------------------------------------
 
-    def _reached(self, pose: Pose2D) -> bool:
-        goal = self._route.goal
+    def _reached(self, obs: Observation) -> bool:
+        cfg, goal, pose, velocity = self.config, self._route.goal, obs.pose, obs.velocity
+        stopped = cfg["free_goal_vel"] or (
+            max(abs(velocity.vx), abs(velocity.vy)) <= float(cfg["trans_stopped_vel"])
+            and abs(velocity.wz) <= float(cfg["theta_stopped_vel"])
+        )
         return (
-            self._route.distance_to_goal(pose) <= float(self.config["xy_goal_tolerance"])
-            and abs(float(wrap_angle(pose.yaw - goal.yaw))) <= float(self.config["yaw_goal_tolerance"])
+            stopped
+            and self._route.distance_to_goal(pose) <= float(cfg["xy_goal_tolerance"])
+            and abs(float(wrap_angle(pose.yaw - goal.yaw))) <= float(cfg["yaw_goal_tolerance"])
         )
 
     def _goal_jumped(self, old: Pose2D, new: Pose2D) -> bool:
@@ -331,8 +340,9 @@ class TebPlanner:
             return f"the band optimisation failed (IPOPT: {solution.message})"
         footprint = self.robot.footprint
         band = solution.band
-        checked = np.column_stack([band.poses, band.times])[: 1 + int(self.config["feasibility_check_no_poses"])]
-        checked = _densified(checked, footprint.inscribed_radius)[1:]
+        checked = np.column_stack([band.poses, band.times])[: 1 + self._last_checked(band)]
+        angular = float(self.config["min_resolution_collision_check_angular"])
+        checked = densified(checked, footprint.inscribed_radius, angular)[1:]
         nearby = sensed.near(checked[:, :2], footprint.circumscribed_radius)
         if footprint_collides(footprint, checked[:, :3], nearby).any():
             return "the band's first poses collide with a sensed obstacle"
@@ -341,6 +351,18 @@ class TebPlanner:
             if footprint_touches_discs(footprint, checked[:, :3], centres, people[:, 4]).any():
                 return "the band's first poses collide with a tracked person"
         return ""
+
+    def _last_checked(self, band: Band) -> int:
+        """The index of the last band pose the feasibility check tests (teb's look-ahead index)."""
+        last = int(self.config["feasibility_check_no_poses"])
+        if not 0 <= last < len(band):
+            last = len(band) - 1
+        distance = float(self.config["feasibility_check_lookahead_distance"])
+        if distance > 0.0:
+            beyond = np.flatnonzero(np.hypot(*(band.poses[1:, :2] - band.poses[0, :2]).T) > distance)
+            if len(beyond):
+                last = int(beyond[0])
+        return last
 
     def _record(self, outcome: Outcome, reinitialised: bool, turn: int) -> None:
         solution = outcome.solution
@@ -358,12 +380,3 @@ class TebPlanner:
             "preferred_turn": float(turn),
         }
 
-
-def _densified(poses: FloatArray, step: float) -> FloatArray:
-    """``poses`` (K, C >= 2: x, y, then any further columns such as theta and time) with rows interpolated
-    in between so consecutive ones are at most ``step`` (m) apart, as teb checks the footprint between band
-    poses further apart than its inscribed radius."""
-    gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
-    seg, frac = split_intervals(np.maximum(np.ceil(gaps / step), 1).astype(int))
-    inner = poses[seg] + frac[:, None] * (poses[seg + 1] - poses[seg])
-    return np.vstack([inner, poses[-1:]])

@@ -12,7 +12,7 @@ from lpbench_core.errors import PlanningFailed, UserError
 from lpbench_core.geometry import Path, Pose2D, Twist
 from lpbench_core.interfaces import LocalPlanner
 from lpbench_teb.config import DEFAULTS
-from lpbench_teb.footprint import footprint_collides
+from lpbench_teb.footprint import densified, footprint_collides
 from lpbench_teb.plugin import lpbench_local_planners, make_teb
 
 LIMIT_TOLERANCE = 1.05
@@ -153,3 +153,47 @@ def test_local_plan_is_the_band_from_the_observed_pose_and_none_before_a_band(ro
     assert plan.shape == (len(planner.last_band), 3)
     assert plan[0].tolist() == pytest.approx([start.x, start.y, start.yaw], abs=1e-9)
     assert plan[-1, 0] == pytest.approx(3.0, abs=0.3)  # the band ends at the local goal
+
+
+@pytest.mark.parametrize("checked, feasible", [
+    ({}, True),  # the first 5 poses, all before the wall
+    ({"feasibility_check_no_poses": -1}, False),  # every pose: the band runs through the wall
+    ({"feasibility_check_no_poses": 30}, False),
+    ({"feasibility_check_no_poses": -1, "feasibility_check_lookahead_distance": 1.0}, True),
+    ({"feasibility_check_no_poses": 2, "feasibility_check_lookahead_distance": 3.0}, False),  # distance decides
+])
+def test_the_feasibility_check_covers_the_poses_and_the_distance_teb_s_settings_give(
+        robot, make_obs, make_box, corridor, checked, feasible):
+    blocked = np.vstack([corridor, make_box(2.5, 0.0, 0.01, 1.2)])
+    planner = make_teb({**DEFAULTS, **checked}, robot)
+    planner.set_plan(straight_path(4.0), Pose2D(4.0, 0.0), None)
+    if feasible:
+        assert planner.compute(make_obs(blocked, Pose2D(0.0, 0.0))).vx > 0.3
+        assert (planner.last_band[:, 0] > 2.5).any()  # the band does cross the wall
+    else:
+        with pytest.raises(PlanningFailed, match="collide with a sensed obstacle"):
+            planner.compute(make_obs(blocked, Pose2D(0.0, 0.0)))
+
+
+def test_the_check_interpolates_turns_wider_than_min_resolution_collision_check_angular():
+    turn = np.array([[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 1.0, 0.5]])  # x, y, theta, t
+    assert len(densified(turn, 0.3, math.pi)) == 2
+    fine = densified(turn, 0.3, 0.3)
+    assert len(fine) == 5 and np.diff(fine[:, 2]).max() <= 0.3
+    assert fine[:, 3].tolist() == pytest.approx([0.0, 0.125, 0.25, 0.375, 0.5])
+
+
+@pytest.mark.parametrize("params, velocity, reached", [
+    ({}, Twist(vx=0.3), False),
+    ({}, Twist(vx=0.05, wz=0.3), False),
+    ({}, Twist(vx=0.05, wz=-0.05), True),
+    ({"trans_stopped_vel": 0.5, "theta_stopped_vel": 0.5}, Twist(vx=0.3, wz=0.3), True),
+    ({"free_goal_vel": True}, Twist(vx=0.3, wz=0.3), True),
+])
+def test_the_goal_is_reached_within_the_tolerances_once_the_robot_has_stopped(
+        robot, make_obs, corridor, params, velocity, reached):
+    planner = make_teb({**DEFAULTS, **params}, robot)
+    planner.set_plan(straight_path(3.0), Pose2D(3.0, 0.0), None)
+    command = planner.compute(make_obs(corridor, Pose2D(2.9, 0.0), velocity))
+    assert planner.diagnostics()["goal_reached"] == float(reached)
+    assert (command == Twist()) == reached
