@@ -29,7 +29,9 @@ ROS-only settings (transform_tolerance, debug_trajectory_details, publishers, go
 here: lpbench's runner judges goal arrival. What nav2 derives from the controller server, DWB takes from
 the trial's run settings: ``sim_period`` is the control period (``1 / control_rate``, nav2's
 ``1 / controller_frequency``) and RotateToGoal's ``xy_goal_tolerance`` is the runner's. A nav2 file's
-``FollowPath.xy_goal_tolerance`` is accepted and ignored: set ``run.xy_goal_tolerance`` instead.
+``FollowPath.xy_goal_tolerance`` is accepted and ignored: set ``run.xy_goal_tolerance`` instead. So are
+``default_critic_namespaces`` (the names in ``critics`` are dwb_critics' critics, which lpbench
+implements; a critic of another package is refused by its name) and ``marker_lifetime`` (a publisher's).
 """
 
 from __future__ import annotations
@@ -118,8 +120,8 @@ DEFAULTS: dict[str, Any] = {
 }
 
 
-IGNORED = ("xy_goal_tolerance",)
-"""nav2 parameters accepted and ignored: the runner's goal tolerance governs (``run.xy_goal_tolerance``)."""
+IGNORED = ("xy_goal_tolerance", "default_critic_namespaces", "marker_lifetime")
+"""nav2 parameters accepted and ignored (see the module's docstring)."""
 
 
 def make_dwb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings | None = None) -> Any:

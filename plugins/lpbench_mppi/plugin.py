@@ -19,9 +19,12 @@ one), so CostCritic checks the full footprint (``consider_footprint: true``) as 
 - noise comes from a numpy Generator seeded with the trial's seed, so a trial is reproducible.
 
 Accepted and ignored (a nav2 file holds them; they configure what lpbench has no use for):
-``visualize``, ``TrajectoryVisualizer.*`` (publishers), ``vy_std``/``vy_max`` (holonomic models only),
-``PathAngleCritic.forward_preference`` (Humble's name for ``mode`` 0 / 1; set ``mode``), and
-``xy_goal_tolerance`` (the runner's goal tolerance governs, as for DWB).
+``visualize``, ``TrajectoryVisualizer.*``, ``publish_optimal_trajectory``, ``publish_critics_stats``,
+``critic_index_to_visualize`` (publishers), ``vy_std``/``vy_max``/``ay_max``/``ay_min`` (holonomic models
+only), the Ackermann model's ``min_turning_r`` (``AckermannConstraints.*`` or its own name's),
+``PathAngleCritic.forward_preference`` (Humble's name for ``mode`` 0 / 1; set ``mode``),
+``xy_goal_tolerance`` (the runner's goal tolerance governs, as for DWB), and the critics'
+``inflation_layer_name`` (which of a costmap's inflation layers to read; lpbench's has one).
 """
 
 from __future__ import annotations
@@ -35,7 +38,9 @@ from lpbench_core.scenario import RunSettings
 
 CRITICS = ["ConstraintCritic", "CostCritic", "GoalCritic", "GoalAngleCritic", "PathAlignCritic", "PathFollowCritic",
            "PathAngleCritic", "PreferForwardCritic"]
-"""nav2's shipped critic list, in its order (TwirlingCritic is available, off by default as there)."""
+"""nav2's shipped critic list, in its order. TwirlingCritic, ObstaclesCritic (the obstacle critic of nav2
+Humble's shipped list, CostCritic's predecessor) and VelocityDeadbandCritic are available, off by default
+as there; their parameters take nav2's code defaults."""
 
 NAV2_DEFAULTS: dict[str, Any] = {
     # Optimizer (s, m/s, rad/s, m/s², rad/s²)
@@ -110,6 +115,18 @@ NAV2_DEFAULTS: dict[str, Any] = {
     "TwirlingCritic.enabled": True,
     "TwirlingCritic.cost_power": 1,
     "TwirlingCritic.cost_weight": 10.0,
+    "ObstaclesCritic.enabled": True,
+    "ObstaclesCritic.cost_power": 1,
+    "ObstaclesCritic.repulsion_weight": 1.5,
+    "ObstaclesCritic.critical_weight": 20.0,
+    "ObstaclesCritic.consider_footprint": False,
+    "ObstaclesCritic.collision_cost": 100000.0,
+    "ObstaclesCritic.collision_margin_distance": 0.1,
+    "ObstaclesCritic.near_goal_distance": 0.5,
+    "VelocityDeadbandCritic.enabled": True,
+    "VelocityDeadbandCritic.cost_power": 1,
+    "VelocityDeadbandCritic.cost_weight": 35.0,
+    "VelocityDeadbandCritic.deadband_velocities": [0.0, 0.0, 0.0],
     # local costmap (nav2_costmap_2d; m): nav2_bringup's inflation, DWB's 5 m window
     "local_costmap.width": 5.0,
     "local_costmap.height": 5.0,
@@ -138,8 +155,10 @@ the top speed (``vx_std``, doubled with it). At nav2's ``vx_std`` the planner se
 
 DEFAULTS: dict[str, Any] = {**NAV2_DEFAULTS, **TOP_SPEED}
 
-IGNORED = ("visualize", "TrajectoryVisualizer.*", "vy_std", "vy_max", "PathAngleCritic.forward_preference",
-           "xy_goal_tolerance")
+IGNORED = ("visualize", "TrajectoryVisualizer.*", "publish_optimal_trajectory", "critic_index_to_visualize",
+           "vy_std", "vy_max", "ay_max", "ay_min", "PathAngleCritic.forward_preference", "xy_goal_tolerance",
+           "*.inflation_layer_name", "AckermannConstraints.min_turning_r", "*.min_turning_r",
+           "publish_critics_stats")
 """nav2 keys accepted and ignored (see the module's docstring)."""
 
 

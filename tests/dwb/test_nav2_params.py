@@ -11,6 +11,7 @@ from lpbench_core.params import merge_params, read_param_file
 from lpbench_core.registry import Registry
 from lpbench_core.scenario import RunSettings
 from lpbench_dwb.plugin import DEFAULTS, make_dwb
+from tests.parameter_names import nested_file, parameter_names
 
 NAV2_SHIPPED = Path(__file__).resolve().parents[1] / "data" / "nav2_dwb_params.yaml"
 
@@ -95,3 +96,14 @@ def test_an_unknown_parameter_in_the_file_is_refused(tmp_path):
     path.write_text(NAV2_FILE.format(extra="      vx_sample: 20"))
     with pytest.raises(UserError, match=r"unknown parameter 'vx_sample'; did you mean 'vx_samples'"):
         merge_params(DEFAULTS, read_param_file(path, DEFAULTS), "local planner 'dwb'")
+
+
+def test_a_file_setting_every_parameter_nav2_s_dwb_reads_loads_but_sim_period_which_the_run_sets(tmp_path):
+    component = Registry.load().get("local_planner", "dwb")
+    names = parameter_names("nav2_dwb_parameter_names.txt")
+    assert len(names) == 83
+    values = {name: component.defaults.get(name, "x") for name in names if name != "sim_period"}
+    path = nested_file(tmp_path / "nav2_params.yaml", "FollowPath", values)
+    assert component.parameters(read_param_file(path, component.defaults), "dwb") == component.defaults
+    with pytest.raises(UserError, match="unknown parameter 'sim_period'"):
+        component.parameters({"sim_period": 0.05}, "dwb")

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from lpbench_core.costmap import CostmapSettings
+from lpbench_core.errors import UserError
 from lpbench_core.geometry import Pose2D
 from lpbench_core.robot import load_robot
 from lpbench_mppi.critics import CRITICS, make_critics
@@ -70,6 +71,61 @@ def test_circumscribed_cost_is_the_inflation_at_the_circumscribed_radius():
     assert circumscribed_cost(settings, fp) == int(expected)
     small = CostmapSettings.from_params({**DEFAULTS, "local_costmap.inflation_layer.inflation_radius": 0.3}, "mppi")
     assert circumscribed_cost(small, fp) == 0.0
+
+
+OBSTACLES_COLLISION = 20.0 * 1e5
+"""ObstaclesCritic's collision_cost times its critical_weight."""
+
+
+def test_obstacles_critic_charges_the_rollout_through_an_obstacle_its_collision_cost():
+    critic = build("ObstaclesCritic")
+    data = rollouts([(0.5, 0.0), (0.5, 0.8)], cmap=costmap(BLOCK))
+    cost = critic.score(data)
+    assert cost[0] >= OBSTACLES_COLLISION and cost[1] < 10.0
+    assert data.collisions == 1 and not data.fail
+    data = rollouts([(0.5, 0.0), (0.3, 0.2)], cmap=costmap(BLOCK))
+    data.x[:], data.y[:] = 1.5, 0.0
+    critic.score(data)
+    assert data.fail
+
+
+def test_obstacles_critic_turns_each_pose_s_cost_into_the_distance_the_inflation_gives_it():
+    cmap = costmap([{"id": "wall", "center": [0.0, 1.0], "size": [4.0, 0.2]}])  # its face at y = 0.9 m
+    settings = CostmapSettings.from_params(DEFAULTS, "mppi")
+    r, s = settings.padded(ROBOT.footprint).inscribed_radius, settings.cost_scaling_factor
+    data = rollouts([(0.0, 0.0), (0.0, 0.0)], cmap=cmap)  # two robots standing still, 56 poses each
+    data.y[0] = 0.5  # in the wall's inflation
+    data.y[1] = -2.0  # in free space: the batch's least repulsion
+    (cell,), _ = cmap.lookup(cmap.costs, np.array([[0.0, 0.5]]))
+    assert 1 <= cell < 253
+    distance = (s * r - math.log(cell) + math.log(253.0)) / s - r
+    assert distance < 0.1  # within collision_margin_distance of the wall
+    critical = 56 * (0.1 - distance)
+    cost = build("ObstaclesCritic").score(data)
+    assert cost[0] == pytest.approx(20.0 * critical + 1.5 * (0.7 - distance), rel=1e-4)
+    assert cost[1] == 0.0
+    data = rollouts([(0.0, 0.0)], cmap=cmap, path_length=0.3)
+    data.y[0] = 0.5
+    near_goal = build("ObstaclesCritic").score(data)
+    assert near_goal[0] == pytest.approx(20.0 * critical, rel=1e-4)  # no repulsion near the goal
+
+
+def test_obstacles_critic_with_consider_footprint_checks_the_corners():
+    beside = [{"id": "b", "center": [0.0, 0.48], "size": [2.0, 0.2]}]  # 0.085 m from the footprint's side
+    footprint = build("ObstaclesCritic", **{"ObstaclesCritic.consider_footprint": True})
+    assert footprint.score(rollouts([(0.0, 1.0)], cmap=costmap(beside)))[0] >= OBSTACLES_COLLISION
+    centre_only = build("ObstaclesCritic")
+    assert centre_only.score(rollouts([(0.0, 1.0)], cmap=costmap(beside)))[0] < OBSTACLES_COLLISION / 10
+
+
+def test_velocity_deadband_critic_penalises_speeds_the_drive_cannot_follow():
+    critic = build("VelocityDeadbandCritic", **{"VelocityDeadbandCritic.deadband_velocities": [0.1, 0.1, 0.2]})
+    cost = critic.score(rollouts([(0.05, 0.0), (-0.5, 0.5), (0.3, -0.1)]))
+    assert cost[0] == pytest.approx(35.0 * (0.05 + 0.2) * 56 * 0.05, rel=1e-5)
+    assert cost[1] == 0.0 and cost[2] == pytest.approx(35.0 * 0.1 * 56 * 0.05, rel=1e-5)
+    assert not build("VelocityDeadbandCritic").score(rollouts([(0.0, 0.0)])).any()  # nav2's deadband: none
+    with pytest.raises(UserError, match="deadband_velocities must be three numbers"):
+        build("VelocityDeadbandCritic", **{"VelocityDeadbandCritic.deadband_velocities": [0.1, 0.2]})
 
 
 def test_goal_critic_prefers_ending_nearer_the_goal_within_its_threshold():

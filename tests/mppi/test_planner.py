@@ -18,6 +18,7 @@ from lpbench_core.params import read_param_file
 from lpbench_core.registry import Registry
 from lpbench_mppi.plugin import CRITICS, DEFAULTS, IGNORED, NAV2_DEFAULTS
 from tests.dwb.conftest import base_step, drive, known_map, l_corner, observe, outline_points, straight_path, world
+from tests.parameter_names import nested_file, parameter_names
 
 NAV2_FILE = FilePath(__file__).resolve().parents[1] / "data" / "nav2_mppi_params.yaml"
 
@@ -116,6 +117,69 @@ def test_nav2s_shipped_mppi_section_loads_unchanged():
     unset = {key: DEFAULTS[key] for key in ("prune_distance", "local_costmap.width", "local_costmap.height")}
     assert params == {**NAV2_DEFAULTS, **unset, "motion_model": "diff_drive"}  # nav2's values, lpbench's for the rest
     component.check(params)
+
+
+JAZZY_FILE = FilePath(__file__).resolve().parents[1] / "data" / "nav2_jazzy_params.yaml"
+
+
+def test_nav2_jazzy_s_whole_parameter_file_configures_the_planner_from_its_controller_section():
+    component = Registry.load().get("local_planner", "mppi")
+    params = component.parameters(read_param_file(JAZZY_FILE, component.defaults), "local planner 'mppi'")
+    assert params["critics"] == CRITICS and params["regenerate_noises"] is True
+    assert (params["vx_max"], params["prune_distance"], params["CostCritic.consider_footprint"]) == (0.5, 1.7, False)
+    component.check(params)
+
+
+NOT_MODELLED = ("model_delay_vx", "model_delay_vy", "model_delay_wz", "TrajectoryValidator.plugin",
+                "TrajectoryValidator.collision_lookahead_time", "TrajectoryValidator.consider_footprint",
+                "max_robot_pose_search_dist", "enforce_path_inversion", "inversion_xy_tolerance",
+                "inversion_yaw_tolerance", "reset_period")
+"""nav2 MPPI parameters of what lpbench's MPPI does not do (docs/mppi.md), refused by name."""
+
+
+def test_a_file_setting_every_other_parameter_nav2_s_mppi_reads_loads(tmp_path):
+    component = Registry.load().get("local_planner", "mppi")
+    names = parameter_names("nav2_mppi_parameter_names.txt")
+    assert len(names) == 110 and set(NOT_MODELLED) <= set(names)
+    values = {name: component.defaults.get(name, 1.0) for name in names if name not in NOT_MODELLED}
+    path = nested_file(tmp_path / "nav2_params.yaml", "FollowPath", values)
+    assert component.parameters(read_param_file(path, component.defaults), "mppi") == component.defaults
+    for name in NOT_MODELLED:
+        with pytest.raises(UserError, match=f"unknown parameter '{name}'"):
+            component.parameters({name: 0.0}, "mppi")
+
+
+HUMBLE_OBSTACLES_CRITIC = """
+      ObstaclesCritic:
+        enabled: true
+        cost_power: 1
+        repulsion_weight: 1.5
+        critical_weight: 20.0
+        consider_footprint: false
+        collision_cost: 10000.0
+        collision_margin_distance: 0.1
+        near_goal_distance: 0.5
+"""
+"""The obstacle critic of nav2 Humble's first MPPI configuration, as its README gave it."""
+
+
+def test_a_humble_era_section_scoring_obstacles_with_obstacles_critic_loads_and_drives_the_l_shaped_path(
+        make_planner, tmp_path):
+    text = NAV2_FILE.read_text().replace('"CostCritic"', '"ObstaclesCritic"')
+    path = tmp_path / "nav2_params.yaml"
+    path.write_text(text.replace("      CostCritic:\n", HUMBLE_OBSTACLES_CRITIC.lstrip("\n") + "      CostCritic:\n", 1))
+    component = Registry.load().get("local_planner", "mppi")
+    params = component.parameters(read_param_file(path, component.defaults), "local planner 'mppi'")
+    assert "ObstaclesCritic" in params["critics"] and "CostCritic" not in params["critics"]
+    assert params["ObstaclesCritic.collision_cost"] == 10000.0
+    w, corner, goal = l_corner()
+    planner = make_planner(**params)
+    planner.set_plan(corner, goal, known_map(w))
+    _, t, trace, _ = drive(planner, Pose2D(0, 0, 0), goal, w.obstacles)
+    assert t < 30.0  # some 19 s at nav2's 0.5 m/s
+    assert planner.diagnostics()["critic.ObstaclesCritic"] >= 0.0
+    xy = np.array([[p.x, p.y] for p in trace])
+    assert np.all((xy[:, 0] < 4.4 - 0.29) & ((xy[:, 0] > 2.5 + 0.29) | (xy[:, 1] < 1.0 - 0.29)))
 
 
 def test_the_cli_conformance_check_passes():

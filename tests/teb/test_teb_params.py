@@ -7,12 +7,12 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
 
 from lpbench_core.errors import UserError
 from lpbench_core.params import read_param_file
 from lpbench_teb.config import TebConfig
 from lpbench_teb.plugin import lpbench_local_planners
+from tests.parameter_names import nested_file, parameter_names
 
 TEB_FILE = Path(__file__).resolve().parents[1] / "data" / "teb_diff_drive_params.yaml"
 UNMODELLED = {"enable_homotopy_class_planning": "False", "weight_adapt_factor": "1",
@@ -74,21 +74,13 @@ def test_lpbench_trial_with_the_tutorial_file_stops_before_the_trial_with_one_li
 
 
 
-TEB_NAMES = Path(__file__).resolve().parents[1] / "data" / "teb_parameter_names.txt"
-
 
 def test_a_file_setting_every_parameter_teb_reads_loads_at_the_values_lpbench_s_teb_runs_with(tmp_path):
     component = teb()
-    names = [line for line in TEB_NAMES.read_text().splitlines() if line and not line.startswith("#")]
+    names = parameter_names("teb_parameter_names.txt")
     assert len(names) == 128
-    section: dict = {}
-    for name in names:  # each at the value lpbench's TEB runs with (ignored ones at any value)
-        *parents, key = name.split(".")
-        place = section
-        for parent in parents:
-            place = place.setdefault(parent, {})
-        place[key] = component.fixed.get(name, component.defaults.get(name, 1.0))
-    path = tmp_path / "teb_params.yaml"
-    path.write_text(yaml.safe_dump({"TebLocalPlannerROS": section}))
+    # each at the value lpbench's TEB runs with (an ignored one at any value)
+    values = {name: component.fixed.get(name, component.defaults.get(name, 1.0)) for name in names}
+    path = nested_file(tmp_path / "teb_params.yaml", "TebLocalPlannerROS", values)
     params = component.parameters(read_param_file(path, component.defaults), "local planner 'teb'")
     assert params == component.defaults

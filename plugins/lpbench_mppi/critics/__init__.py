@@ -12,8 +12,9 @@ from ..motion import Constraints
 from .base import CriticData, CriticParams
 from .cost import CostCritic
 from .goal import GoalAngleCritic, GoalCritic
+from .obstacles import ObstaclesCritic
 from .path import PathAlignCritic, PathAngleCritic, PathFollowCritic
-from .velocity import ConstraintCritic, PreferForwardCritic, TwirlingCritic
+from .velocity import ConstraintCritic, PreferForwardCritic, TwirlingCritic, VelocityDeadbandCritic
 
 __all__ = ["Critic", "CriticData", "CriticParams", "make_critics", "CRITICS"]
 
@@ -32,6 +33,7 @@ Builder = Callable[[Mapping[str, Any], Constraints, Footprint, CostmapSettings],
 CRITICS: dict[str, Builder] = {
     "ConstraintCritic": lambda p, c, f, s: ConstraintCritic(p, c),
     "CostCritic": lambda p, c, f, s: CostCritic(p, f, s),
+    "ObstaclesCritic": lambda p, c, f, s: ObstaclesCritic(p, f, s),
     "GoalCritic": lambda p, c, f, s: GoalCritic(p),
     "GoalAngleCritic": lambda p, c, f, s: GoalAngleCritic(p),
     "PathAlignCritic": lambda p, c, f, s: PathAlignCritic(p),
@@ -39,8 +41,9 @@ CRITICS: dict[str, Builder] = {
     "PathAngleCritic": lambda p, c, f, s: PathAngleCritic(p, c.vx_min),
     "PreferForwardCritic": lambda p, c, f, s: PreferForwardCritic(p),
     "TwirlingCritic": lambda p, c, f, s: TwirlingCritic(p),
+    "VelocityDeadbandCritic": lambda p, c, f, s: VelocityDeadbandCritic(p),
 }
-"""The critics lpbench implements (nav2's ObstaclesCritic and VelocityDeadbandCritic are not among them)."""
+"""Every critic of nav2's MPPI controller."""
 
 
 def make_critics(names: list[str], params: Mapping[str, Any], constraints: Constraints, footprint: Footprint,

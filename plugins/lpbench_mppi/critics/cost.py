@@ -135,12 +135,17 @@ class FootprintStencil:
     def hits(self, costmap: LocalCostmap, i: np.ndarray, j: np.ndarray, yaw: FloatArray) -> np.ndarray:
         """(M,) whether the outline at poses in cells (``i``, ``j``) heading ``yaw`` (rad) touches a lethal or
         unknown cell, or leaves the costmap."""
-        blocked = np.pad(costmap.costs >= LETHAL_OBSTACLE, self.pad, constant_values=True).ravel()
+        return self.max_cost(costmap, i, j, yaw) >= LETHAL_OBSTACLE
+
+    def max_cost(self, costmap: LocalCostmap, i: np.ndarray, j: np.ndarray, yaw: FloatArray) -> np.ndarray:
+        """(M,) the highest cost along the outline at poses in cells (``i``, ``j``) heading ``yaw`` (rad):
+        lethal where it leaves the costmap (nav2's footprintCost)."""
+        costs = np.pad(costmap.costs, self.pad, constant_values=LETHAL_OBSTACLE).ravel()
         cols = costmap.shape[1] + 2 * self.pad
         offsets = self._flat_offsets(cols)
         heading = np.rint(np.asarray(yaw, dtype=np.float64) * (self.bins / (2 * math.pi))).astype(np.int64) % self.bins
         centre = (i + self.pad) * cols + (j + self.pad)
-        return blocked[centre[:, None] + offsets[heading]].any(axis=1)
+        return costs[centre[:, None] + offsets[heading]].max(axis=1)
 
     def _flat_offsets(self, cols: int) -> np.ndarray:
         """(bins, K) offsets of the outline cells in a row-major grid ``cols`` wide (cached)."""

@@ -1,4 +1,5 @@
-"""Critics of the rollouts' velocities: ConstraintCritic, PreferForwardCritic, TwirlingCritic (nav2 MPPI)."""
+"""Critics of the rollouts' velocities: ConstraintCritic, PreferForwardCritic, TwirlingCritic,
+VelocityDeadbandCritic (nav2 MPPI)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray
 
 from ..motion import Constraints
@@ -55,3 +57,22 @@ class TwirlingCritic:
         if data.path_length < data.xy_goal_tolerance:
             return None
         return self.params.apply(np.abs(data.wz).mean(axis=1))
+
+
+class VelocityDeadbandCritic:
+    """Speeds inside a deadband the drive cannot follow: ``weight * sum((max(|d_vx| - |vx|, 0) +
+    max(|d_wz| - |wz|, 0)) * model_dt)`` over the rollout, with ``deadband_velocities`` [d_vx, d_vy, d_wz]
+    (m/s, m/s, rad/s; d_vy counts for holonomic models only, which lpbench does not have)."""
+
+    name = "VelocityDeadbandCritic"
+
+    def __init__(self, params: Mapping[str, Any]) -> None:
+        self.params = CriticParams.from_params(params, self.name)
+        deadband = params[f"{self.name}.deadband_velocities"]
+        if len(deadband) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in deadband):
+            raise UserError(f"mppi: {self.name}.deadband_velocities must be three numbers [vx, vy, wz], got {deadband}")
+        self.vx, self.wz = np.float32(abs(deadband[0])), np.float32(abs(deadband[2]))
+
+    def score(self, data: CriticData) -> FloatArray | None:
+        inside = np.maximum(self.vx - np.abs(data.vx), 0.0) + np.maximum(self.wz - np.abs(data.wz), 0.0)
+        return self.params.apply((inside * data.model_dt).sum(axis=1))
