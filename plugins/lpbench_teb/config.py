@@ -6,8 +6,9 @@ carries over, with these exceptions:
 - the robot limits default to the MiR100 of the benchmarked paper (``max_vel_x`` 1.0 m/s,
   ``max_vel_x_backwards`` 0.2 m/s, ``max_vel_theta`` 1.5 rad/s, ``acc_lim_x`` 2.0 m/s²,
   ``acc_lim_theta`` 2.5 rad/s²) instead of teb's 0.4 / 0.2 / 0.3 / 0.5 / 0.5;
-- ``footprint_model.line_start`` / ``line_end`` default to ``None``: the line is then derived from the
-  robot's footprint (see :mod:`lpbench_teb.footprint`);
+- ``footprint_model.line_start`` / ``line_end`` and ``footprint_model.vertices`` default to ``None``: the
+  line is then derived from the robot's footprint, and the polygon is the robot's footprint (see
+  :mod:`lpbench_teb.footprint`);
 - ``max_samples`` is 33 (teb: 500): every band size is an NLP of its own, compiled once per process, so
   the sizes a band may take are all built when the planner is made (33 poses are three lookahead-long
   bands at full speed, see ``TebPlanner.expected_sizes``); building a larger one mid-trial would stall
@@ -52,9 +53,8 @@ believe is on:
   (``cmd_angle_instead_rotvel``) command interfaces.
 
 The keys that only configure a part that is off (the homotopy classes' own, ``shrink_horizon_min_duration``,
-the converter's rate, the holonomic weights, ``wheelbase``, ``obstacle_proximity_*``, the polygon
-footprint's ``footprint_model.vertices``) and those that only publish or print are accepted and ignored
-(:data:`IGNORED`); a file's ROS topics, frames and transforms are dropped as any component's are.
+the converter's rate, the holonomic weights, ``wheelbase``, ``obstacle_proximity_*``) and those that only
+publish or print are accepted and ignored (:data:`IGNORED`); a file's ROS topics, frames and transforms are dropped as any component's are.
 
 How teb turns a band into a command, checks it and stops at the goal is modelled with teb's keys and
 defaults (:mod:`lpbench_teb.command`, :mod:`lpbench_teb.planner`): ``control_look_ahead_poses``,
@@ -73,7 +73,7 @@ from typing import Any, Mapping
 
 from lpbench_core.errors import UserError
 
-FOOTPRINT_TYPES = ("point", "circular", "line", "two_circles")
+FOOTPRINT_TYPES = ("point", "circular", "line", "two_circles", "polygon")
 HESSIAN_APPROXIMATIONS = ("exact", "limited-memory")
 
 DEFAULTS: dict[str, Any] = {
@@ -111,6 +111,7 @@ DEFAULTS: dict[str, Any] = {
     "footprint_model.front_radius": 0.2,
     "footprint_model.rear_offset": 0.2,
     "footprint_model.rear_radius": 0.2,
+    "footprint_model.vertices": None,
     # Goal tolerance
     "xy_goal_tolerance": 0.2,
     "yaw_goal_tolerance": 0.2,
@@ -189,7 +190,7 @@ IGNORED = (
     # parts that are off (FIXED), and a diff drive's unused holonomic and car-like settings
     "shrink_horizon_min_duration", "divergence_detection_max_chi_squared", "costmap_converter_spin_thread",
     "costmap_converter_rate", "acc_lim_y", "weight_max_vel_y", "weight_acc_lim_y", "wheelbase",
-    "obstacle_proximity_*", "footprint_model.vertices",
+    "obstacle_proximity_*",
     # output only
     "publish_feedback", "optimization_verbose", "visualize_hc_graph", "visualize_with_time_as_z_axis_scale",
     # ROS-side pruning of the global plan behind the robot; lpbench's route follows the robot's progress
@@ -276,7 +277,21 @@ def _check(p: Mapping[str, Any]) -> None:
             f"teb: footprint_model.type {p['footprint_model.type']!r} is not supported; "
             f"choose one of: {', '.join(FOOTPRINT_TYPES)}"
         )
+    vertices = p["footprint_model.vertices"]
+    if p["footprint_model.type"] == "polygon" and vertices is not None and not _is_polygon(vertices):
+        raise UserError(f"teb: footprint_model.vertices must be three or more [x, y] points (m), got {vertices}")
     if p["ipopt.hessian_approximation"] not in HESSIAN_APPROXIMATIONS:
         raise UserError(f"teb: ipopt.hessian_approximation must be one of {', '.join(HESSIAN_APPROXIMATIONS)}")
     if float(p["ipopt.max_cpu_time"]) <= 0.0:
         raise UserError("teb: ipopt.max_cpu_time must be positive")
+
+
+def _is_polygon(vertices: Any) -> bool:
+    """Whether ``vertices`` is a list of three or more finite ``[x, y]`` pairs."""
+    try:
+        points = [(x, y) for x, y in vertices]
+    except (TypeError, ValueError):
+        return False
+    numbers = [c for point in points for c in point]
+    return len(points) >= 3 and all(
+        isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in numbers)

@@ -1,14 +1,19 @@
 """How the band sees the robot's body, and the exact footprint test of the feasibility check.
 
 The optimiser keeps each band pose's *footprint model* ``min_obstacle_dist`` away from every associated
-obstacle point, as teb's ``footprint_model`` does. Every teb model except the polygon is a set of
-capsules in ``base_link`` — a segment from ``a`` to ``b`` grown by radius ``r`` — whose distance to a point
-is ``|point - segment| - r``:
+obstacle point, as teb's ``footprint_model`` does. Every teb model is a set of capsules in ``base_link`` —
+a segment from ``a`` to ``b`` grown by radius ``r`` — whose distance to a point is ``|point - segment| - r``
+(the least over the set):
 
 - ``point``: one capsule of zero length and radius (the ``base_link`` origin);
 - ``circular``: one zero-length capsule of ``footprint_model.radius``;
 - ``line``: the segment ``line_start`` → ``line_end`` with radius 0 (clearance is measured from the line);
-- ``two_circles``: zero-length capsules at ``front_offset`` and ``-rear_offset`` on x with their radii.
+- ``two_circles``: zero-length capsules at ``front_offset`` and ``-rear_offset`` on x with their radii;
+- ``polygon``: one capsule of radius 0 per edge of ``footprint_model.vertices`` (the last vertex joined to
+  the first), or of the robot's footprint when no vertices are given. As in teb, the distance is to the
+  nearest edge, also for a point inside the polygon: a band laid across an obstacle is not pushed off
+  it, and the feasibility check is what then refuses the band. Each obstacle term costs one distance per
+  edge, so a cycle takes longer than with the one-segment ``line`` (in the office, p95 18 ms against 11).
 
 Default for lpbench's robot (0.90 m x 0.586 m MiR100 base): ``line`` along the base's long axis, from
 ``x_min + w/2`` to ``x_max - w/2`` (±0.157 m), so with teb's ``min_obstacle_dist`` 0.5 m the long sides and
@@ -39,7 +44,8 @@ class Capsule:
 
 
 def footprint_model(params: Mapping[str, Any], footprint: Footprint) -> tuple[Capsule, ...]:
-    """The capsules of ``footprint_model.*`` in ``params``; a line without endpoints follows ``footprint``."""
+    """The capsules of ``footprint_model.*`` in ``params``; a line without endpoints and a polygon without
+    vertices follow ``footprint``."""
     kind = params["footprint_model.type"]
     if kind == "point":
         return (Capsule((0.0, 0.0), (0.0, 0.0)),)
@@ -51,6 +57,11 @@ def footprint_model(params: Mapping[str, Any], footprint: Footprint) -> tuple[Ca
             Capsule((front, 0.0), (front, 0.0), float(params["footprint_model.front_radius"])),
             Capsule((rear, 0.0), (rear, 0.0), float(params["footprint_model.rear_radius"])),
         )
+    if kind == "polygon":
+        given = params["footprint_model.vertices"]
+        vertices = footprint.vertices if given is None else np.asarray(given, dtype=float)
+        return tuple(Capsule((float(a[0]), float(a[1])), (float(b[0]), float(b[1])))
+                     for a, b in zip(vertices, np.roll(vertices, -1, axis=0)))
     start, end = params["footprint_model.line_start"], params["footprint_model.line_end"]
     if start is None or end is None:
         start, end = _long_axis(footprint)

@@ -12,7 +12,7 @@ from lpbench_core.errors import PlanningFailed, UserError
 from lpbench_core.geometry import Path, Pose2D, Twist
 from lpbench_core.interfaces import LocalPlanner
 from lpbench_teb.config import DEFAULTS
-from lpbench_teb.footprint import densified, footprint_collides
+from lpbench_teb.footprint import densified, footprint_collides, footprint_model
 from lpbench_teb.plugin import lpbench_local_planners, make_teb
 
 LIMIT_TOLERANCE = 1.05
@@ -56,7 +56,44 @@ def test_registers_teb_with_every_parameter_flat():
 
 def test_rejects_an_unsupported_footprint_model(robot):
     with pytest.raises(UserError, match="footprint_model.type"):
-        make_teb({**DEFAULTS, "footprint_model.type": "polygon"}, robot)
+        make_teb({**DEFAULTS, "footprint_model.type": "rectangle"}, robot)
+    for vertices in ([[0.5, 0.3], [-0.5, 0.3]], [[0.5, 0.3], [-0.5, 0.3], [0.0, True]], "square"):
+        with pytest.raises(UserError, match="footprint_model.vertices must be three or more"):
+            make_teb({**DEFAULTS, "footprint_model.type": "polygon", "footprint_model.vertices": vertices}, robot)
+
+
+def test_a_polygon_footprint_model_is_its_edges_closed_and_by_default_the_robot_s_outline(robot):
+    triangle = footprint_model({**DEFAULTS, "footprint_model.type": "polygon",
+                                "footprint_model.vertices": [[0.4, 0.0], [-0.2, 0.3], [-0.2, -0.3]]}, robot.footprint)
+    assert [(c.a, c.b, c.r) for c in triangle] == [((0.4, 0.0), (-0.2, 0.3), 0.0), ((-0.2, 0.3), (-0.2, -0.3), 0.0),
+                                                   ((-0.2, -0.3), (0.4, 0.0), 0.0)]
+    outline = footprint_model({**DEFAULTS, "footprint_model.type": "polygon"}, robot.footprint)
+    assert [c.a for c in outline] == [tuple(v) for v in robot.footprint.vertices.tolist()]
+
+
+def test_a_polygon_band_keeps_min_obstacle_dist_between_the_robot_s_outline_and_an_obstacle_beside_the_path(
+        robot, make_obs, make_box):
+    obstacle = make_box(1.6, 0.75, 0.2, 0.2)  # 0.257 m from the robot's side as it drives along y = 0
+    scene = np.vstack([make_box(3.0, 0.0, 5.0, 2.5), obstacle])
+    planner = make_teb({**DEFAULTS, "footprint_model.type": "polygon", "min_obstacle_dist": 0.35, "max_samples": 20,
+                        "include_dynamic_obstacles": False}, robot)  # fewer problems to build
+    planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
+    settle(planner, make_obs, scene, Pose2D(0.0, 0.0), 10)
+    band = planner.last_band
+    seen = make_obs(scene, Pose2D(0.0, 0.0)).scan_points_in_map()
+    seen = seen[np.abs(seen - [1.6, 0.75]).max(axis=1) < 0.25]
+    assert len(seen) > 10
+    edges = np.array([[c.a, c.b] for c in planner.spec.footprint])  # (K, 2 ends, 2) in base_link
+    c, s = np.cos(band[1:-1, 2]), np.sin(band[1:-1, 2])
+    rel = seen[None, :, :] - band[1:-1, None, :2]
+    local = np.stack([c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1],
+                      -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]], axis=-1)  # (poses, points, 2)
+    a, d = edges[:, 0], edges[:, 1] - edges[:, 0]
+    t = np.clip(((local[:, :, None, :] - a) * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
+    gaps = np.linalg.norm(local[:, :, None, :] - (a + t[..., None] * d), axis=-1)
+    assert gaps.min() >= 0.35 - 0.02
+    assert band[:, 1].min() < -0.05  # it moved away from the box to keep that
+    assert planner.diagnostics()["status"] in (0.0, 1.0)
 
 
 def test_free_corridor_band_is_time_optimal_within_limits(robot, make_obs, corridor):
