@@ -46,11 +46,15 @@ believe is on:
   (a fixed number of slots, so that one compiled problem serves every cycle), its stand-in for teb's
   association at the default factor;
 - the speed limit near static obstacles (``weight_velocity_obstacle_ratio``, 0 in teb: off);
-- ``shrink_horizon_backup`` (teb halves its horizon for a while after an infeasible band), divergence
-  detection (``divergence_detection``, as teb's parameter server names it, or
+- divergence detection (``divergence_detection``, as teb's parameter server names it, or
   ``divergence_detection_enable``), ``obstacle_cost_exponent`` other than 1, a costmap converter,
   backwards initial bands, the exact arc length, and the holonomic (``max_vel_y``) and car-like
   (``cmd_angle_instead_rotvel``) command interfaces.
+
+teb's ``shrink_horizon_backup`` (on by default) is meant to halve the horizon for a while after an
+infeasible band, but its condition compares the local goal's index in the global plan with the length of
+the part of the plan ahead of the robot, which that index is never below, so teb never shortens its
+horizon. lpbench's TEB, which has no such mode, runs as teb does with either value, and accepts the key.
 
 The keys that only configure a part that is off (the homotopy classes' own, ``shrink_horizon_min_duration``,
 the converter's rate, the holonomic weights, ``wheelbase``, ``obstacle_proximity_*``) and those that only
@@ -164,7 +168,6 @@ FIXED: dict[str, Any] = {
     "enable_homotopy_class_planning": False,
     "weight_adapt_factor": 1.0,
     "obstacle_cost_exponent": 1.0,
-    "shrink_horizon_backup": False,
     "divergence_detection_enable": False,
     "divergence_detection": False,
     "costmap_converter_plugin": "",
@@ -187,6 +190,8 @@ IGNORED = (
     "roadmap_graph_*", "h_signature_*", "obstacle_keypoint_offset", "obstacle_heading_threshold",
     "viapoints_all_candidates", "delete_detours_backwards", "detours_orientation_tolerance",
     "length_start_orientation_vector", "max_ratio_detours_duration_best_duration", "max_number_plans_in_current_class",
+    # a mode teb never enters (see the module docstring)
+    "shrink_horizon_backup",
     # parts that are off (FIXED), and a diff drive's unused holonomic and car-like settings
     "shrink_horizon_min_duration", "divergence_detection_max_chi_squared", "costmap_converter_spin_thread",
     "costmap_converter_rate", "acc_lim_y", "weight_max_vel_y", "weight_acc_lim_y", "wheelbase",
