@@ -47,9 +47,8 @@ believe is on:
   association at the default factor;
 - the speed limit near static obstacles (``weight_velocity_obstacle_ratio``, 0 in teb: off);
 - divergence detection (``divergence_detection``, as teb's parameter server names it, or
-  ``divergence_detection_enable``), ``obstacle_cost_exponent`` other than 1, a costmap converter,
-  backwards initial bands, the exact arc length, and the holonomic (``max_vel_y``) and car-like
-  (``cmd_angle_instead_rotvel``) command interfaces.
+  ``divergence_detection_enable``), a costmap converter, backwards initial bands, the exact arc length,
+  and the holonomic (``max_vel_y``) and car-like (``cmd_angle_instead_rotvel``) command interfaces.
 
 teb's ``shrink_horizon_backup`` (on by default) is meant to halve the horizon for a while after an
 infeasible band, but its condition compares the local goal's index in the global plan with the length of
@@ -153,6 +152,7 @@ DEFAULTS: dict[str, Any] = {
     "weight_dynamic_obstacle_inflation": 0.1,
     "weight_viapoint": 1.0,
     "weight_prefer_rotdir": 50.0,
+    "obstacle_cost_exponent": 1.0,
     # Recovery
     "oscillation_recovery": True,
     "oscillation_v_eps": 0.1,
@@ -167,7 +167,6 @@ DEFAULTS: dict[str, Any] = {
 FIXED: dict[str, Any] = {
     "enable_homotopy_class_planning": False,
     "weight_adapt_factor": 1.0,
-    "obstacle_cost_exponent": 1.0,
     "divergence_detection_enable": False,
     "divergence_detection": False,
     "costmap_converter_plugin": "",
@@ -259,7 +258,7 @@ class TebConfig:
 
 def _check(p: Mapping[str, Any]) -> None:
     positive = ("dt_ref", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "max_global_plan_lookahead_dist",
-                "min_resolution_collision_check_angular")
+                "min_resolution_collision_check_angular", "obstacle_cost_exponent")
     for key in positive:
         if not float(p[key]) > 0.0:
             raise UserError(f"teb: {key} must be positive, got {p[key]}")

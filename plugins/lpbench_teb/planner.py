@@ -106,6 +106,7 @@ class TebPlanner:
             min_obstacle_dist=float(config["min_obstacle_dist"]),
             inflation_dist=float(config["inflation_dist"]),
             dynamic_obstacle_inflation_dist=float(config["dynamic_obstacle_inflation_dist"]),
+            obstacle_cost_exponent=float(config["obstacle_cost_exponent"]),
             footprint=footprint_model(config.params, robot.footprint),
             obstacles_per_pose=int(config["obstacles_per_pose"]),
             dynamic_obstacles=0,

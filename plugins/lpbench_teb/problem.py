@@ -35,9 +35,11 @@ compromise. Per pose pair i -> i+1 with ``d = p_{i+1} - p_i``:
   the start and to zero over the last ``dT`` at a stopping goal, penalised outside ``±acc_lim`` (shrunk);
 - turning radius (car-like only, ``min_turning_radius`` > 0): ``max(0, r_min |dth| - |d|)²``;
 - shortest path: ``weight_shortest_path * |d|²``;
-- obstacles: for each inner pose and obstacle point, with ``dist`` the distance from the footprint model,
-  ``weight_obstacle * max(0, min_obstacle_dist + penalty_epsilon - dist)²`` and, when
-  ``inflation_dist > min_obstacle_dist``, ``weight_inflation * max(0, inflation_dist - dist)²``;
+- obstacles: for each inner pose and obstacle point, with ``dist`` the distance from the footprint model
+  and ``pen = max(0, min_obstacle_dist + penalty_epsilon - dist)``, ``weight_obstacle * pen²`` (with an
+  ``obstacle_cost_exponent`` ``e`` other than 1, teb's ``weight_obstacle * (min_obstacle_dist *
+  (pen / min_obstacle_dist)^e)²``) and, when ``inflation_dist > min_obstacle_dist``,
+  ``weight_inflation * max(0, inflation_dist - dist)²``;
 - via-points: ``weight_viapoint * |p_j - via_j|²`` for the inner poses a via-point is attached to;
 - dynamic obstacles (teb's ``EdgeDynamicObstacle``, every inner pose with every dynamic obstacle): the
   obstacle at ``c`` moving at ``u`` with radius ``R`` is predicted at constant velocity to
@@ -105,6 +107,9 @@ class ProblemShape:
     """Whether it has the turning-radius term (``min_turning_radius`` > 0: a car-like robot)."""
     inflation: bool
     """Whether it has the inflation term (``inflation_dist`` > ``min_obstacle_dist``)."""
+    obstacle_cost_exponent: bool
+    """Whether the obstacle penalty is raised to teb's ``obstacle_cost_exponent`` (other than 1, with a
+    positive ``min_obstacle_dist``)."""
     dynamic_inflation: bool
     """Whether it has the dynamic obstacles' inflation term (``weight_dynamic_obstacle_inflation`` > 0)."""
     preferred_turn: bool
@@ -124,6 +129,7 @@ class ProblemSpec:
     min_obstacle_dist: float
     inflation_dist: float
     dynamic_obstacle_inflation_dist: float
+    obstacle_cost_exponent: float
     footprint: tuple[Capsule, ...]
     obstacles_per_pose: int
     dynamic_obstacles: int
@@ -144,6 +150,7 @@ class ProblemSpec:
             shortest_path=self.weights.shortest_path > 0.0,
             turning_radius=self.limits.min_turning_radius > 0.0,
             inflation=self.inflation_dist > self.min_obstacle_dist,
+            obstacle_cost_exponent=self.obstacle_cost_exponent != 1.0 and self.min_obstacle_dist > 0.0,
             dynamic_inflation=self.weights.dynamic_obstacle_inflation > 0.0,
             preferred_turn=self.preferred_turn,
             max_iter=self.max_iter,
@@ -154,12 +161,14 @@ class ProblemSpec:
     @functools.cached_property
     def numbers(self) -> FloatArray:
         """The limits, the weights (in their fields' order), ``penalty_epsilon``, ``min_obstacle_dist``,
-        ``inflation_dist`` and ``dynamic_obstacle_inflation_dist``: the last parameters of every solve."""
-        distances = [getattr(self, name) for name in _DISTANCES]
-        return np.array([*_values(self.limits), *_values(self.weights), *distances], dtype=float)
+        ``inflation_dist``, ``dynamic_obstacle_inflation_dist`` and ``obstacle_cost_exponent``: the last
+        parameters of every solve."""
+        scalars = [getattr(self, name) for name in _SCALARS]
+        return np.array([*_values(self.limits), *_values(self.weights), *scalars], dtype=float)
 
 
-_DISTANCES = ("penalty_epsilon", "min_obstacle_dist", "inflation_dist", "dynamic_obstacle_inflation_dist")
+_SCALARS = ("penalty_epsilon", "min_obstacle_dist", "inflation_dist", "dynamic_obstacle_inflation_dist",
+            "obstacle_cost_exponent")
 
 
 def _values(settings: Limits | Weights) -> list[float]:
@@ -172,11 +181,11 @@ def _symbolic_spec(shape: ProblemShape) -> tuple[ProblemSpec, ca.SX]:
     order. The objective is built from it exactly as from numbers, so a solve gives the same bits."""
     limits = ca.SX.sym("limits", len(fields(Limits)))
     weights = ca.SX.sym("weights", len(fields(Weights)))
-    distances = ca.SX.sym("distances", len(_DISTANCES))
+    scalars = ca.SX.sym("scalars", len(_SCALARS))
     spec = ProblemSpec(
         Limits(*ca.vertsplit(limits)),
         Weights(*ca.vertsplit(weights)),
-        *ca.vertsplit(distances),
+        *ca.vertsplit(scalars),
         footprint=shape.footprint,
         obstacles_per_pose=shape.obstacles_per_pose,
         dynamic_obstacles=shape.dynamic_obstacles,
@@ -185,7 +194,7 @@ def _symbolic_spec(shape: ProblemShape) -> tuple[ProblemSpec, ca.SX]:
         hessian_approximation=shape.hessian_approximation,
         preferred_turn=shape.preferred_turn,
     )
-    return spec, ca.vertcat(limits, weights, distances)
+    return spec, ca.vertcat(limits, weights, scalars)
 
 
 @dataclass(frozen=True)
@@ -268,7 +277,10 @@ class _Objective:
         spec, w = self.spec, self.spec.weights
         k = spec.obstacles_per_pose
         dist = self._footprint_distance(x, y, th, obstacles[:, :k], obstacles[:, k:])
-        cost = w.obstacle * ca.sumsqr(ca.fmax(0, spec.min_obstacle_dist + spec.penalty_epsilon - dist))
+        penalty = ca.fmax(0, spec.min_obstacle_dist + spec.penalty_epsilon - dist)
+        if self.shape.obstacle_cost_exponent:
+            penalty = spec.min_obstacle_dist * (penalty / spec.min_obstacle_dist) ** spec.obstacle_cost_exponent
+        cost = w.obstacle * ca.sumsqr(penalty)
         if self.shape.inflation:
             cost += w.inflation * ca.sumsqr(ca.fmax(0, spec.inflation_dist - dist))
         return cost

@@ -2,8 +2,9 @@
 (``weight_viapoint * |p_j - via_j|²``) and the car-like turning-radius term
 (``weight_kinematics_turning_radius * max(0, min_turning_radius |dth| - |d|)²``), each checked as a
 value (the objective at the initial band, with the term and without) and as behaviour (what the optimised
-band does with it and without it); and the preferred turning direction of an oscillation recovery, as a
-value (its behaviour is in ``test_oscillation.py``)."""
+band does with it and without it); the preferred turning direction of an oscillation recovery, as a
+value (its behaviour is in ``test_oscillation.py``); and the obstacle penalty raised to teb's
+``obstacle_cost_exponent``, as a value and as behaviour."""
 
 from __future__ import annotations
 
@@ -41,19 +42,23 @@ def straight_band(goal: tuple[float, float, float]) -> Band:
     return Band(np.linspace([0.0, 0.0, 0.0], goal, SIZE), np.full(SIZE - 1, 0.3))
 
 
-def solve(spec: ProblemSpec, band: Band, via: np.ndarray | None = None, turn: int = 0) -> Solution:
-    """``band`` optimised from rest to a stop, with no obstacle near (every obstacle point 1 km away), a
-    via-point on every inner pose when ``via`` (SIZE-2, 2) is given, and the preferred turning direction
-    ``turn`` of a spec with one."""
+def solve(spec: ProblemSpec, band: Band, via: np.ndarray | None = None, turn: int = 0,
+          near: np.ndarray | None = None) -> Solution:
+    """``band`` optimised from rest to a stop, with no obstacle near (every obstacle point 1 km away) but
+    the one point per inner pose of ``near`` (SIZE-2, 2) when given, a via-point on every inner pose when
+    ``via`` (SIZE-2, 2) is given, and the preferred turning direction ``turn`` of a spec with one."""
     inner = SIZE - 2
-    far = np.full((inner, spec.obstacles_per_pose, 2), 1e3)
+    points = np.full((inner, spec.obstacles_per_pose, 2), 1e3)
+    if near is not None:
+        points[:, 0] = near
     targets, on = (np.zeros((inner, 2)), np.zeros(inner)) if via is None else (via, np.ones(inner))
-    return BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, far, targets, on, turn=turn)
+    return BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, points, targets, on, turn=turn)
 
 
-def initial_cost(spec: ProblemSpec, band: Band, via: np.ndarray | None = None, turn: int = 0) -> float:
+def initial_cost(spec: ProblemSpec, band: Band, via: np.ndarray | None = None, turn: int = 0,
+                 near: np.ndarray | None = None) -> float:
     """The objective at ``band`` itself: IPOPT stopped before its first iteration."""
-    return solve(dataclasses.replace(spec, max_iter=0), band, via, turn).cost
+    return solve(dataclasses.replace(spec, max_iter=0), band, via, turn, near).cost
 
 
 def arc_via_points(band: Band) -> np.ndarray:
@@ -67,6 +72,16 @@ def turning_radii(band: Band) -> np.ndarray:
     """Per interval: the distance covered over the heading turned (m), as the turning-radius term sees it."""
     d = np.hypot(*np.diff(band.poses[:, :2], axis=0).T)
     return d / np.abs(np.diff(band.poses[:, 2]))
+
+
+def line_clearance(band: Band, points: np.ndarray) -> np.ndarray:
+    """Per inner pose, the distance (m) from the default line footprint model (x in [-0.157, 0.157] of
+    ``base_link``) to that pose's point of ``points`` (SIZE-2, 2)."""
+    poses = band.poses[1:-1]
+    rel = points - poses[:, :2]
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    along, across = c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]
+    return np.hypot(along - np.clip(along, -0.157, 0.157), across)
 
 
 def test_the_via_point_term_is_its_weight_times_the_squared_distances(robot):
@@ -127,6 +142,22 @@ def test_the_preferred_turn_weighs_the_turns_against_it_among_the_band_s_first_t
     assert initial_cost(turning, band, turn=-1) - base == pytest.approx(right, rel=1e-9)
     with pytest.raises(ValueError, match="turning direction"):
         solve(plain, band, turn=1)
+
+
+def test_the_obstacle_cost_exponent_raises_the_penalty_relative_to_min_obstacle_dist(robot):
+    band = straight_band((3.0, 0.0, 0.0))
+    above = np.column_stack([band.poses[1:-1, 0], np.full(SIZE - 2, 0.3)])  # 0.3 m from the line model
+    linear, squared = spec_of(robot), spec_of(robot, obstacle_cost_exponent=2.0)
+    penalty = DEFAULTS["min_obstacle_dist"] + DEFAULTS["penalty_epsilon"] - 0.3  # 0.3 m short
+    raised = 0.5 * (penalty / 0.5) ** 2  # teb's min_obstacle_dist * (penalty / min_obstacle_dist) ^ exponent
+    expected = DEFAULTS["weight_obstacle"] * (SIZE - 2) * (raised**2 - penalty**2)
+    got = initial_cost(squared, band, near=above) - initial_cost(linear, band, near=above)
+    assert got == pytest.approx(expected, rel=1e-9)
+    # at the tutorial's exponent 4 a small shortfall costs little: the band passes nearer, and sooner
+    linear_band, raised_band = (solve(spec_of(robot, obstacle_cost_exponent=e, no_inner_iterations=100), band,
+                                      near=above).band for e in (1.0, 4.0))
+    assert line_clearance(raised_band, above).min() < line_clearance(linear_band, above).min() - 0.1
+    assert raised_band.duration < linear_band.duration
 
 
 def test_a_band_of_start_and_goal_alone_is_resized_to_the_fewest_poses_a_problem_takes(robot):

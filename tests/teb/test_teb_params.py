@@ -15,7 +15,7 @@ from lpbench_teb.plugin import lpbench_local_planners
 from tests.parameter_names import nested_file, parameter_names
 
 TEB_FILE = Path(__file__).resolve().parents[1] / "data" / "teb_diff_drive_params.yaml"
-UNMODELLED = {"enable_homotopy_class_planning": "False", "weight_adapt_factor": "1", "obstacle_cost_exponent": "1"}
+UNMODELLED = {"enable_homotopy_class_planning": "False", "weight_adapt_factor": "1"}
 """The tutorial file's settings lpbench's TEB does not model, and the values it runs as with."""
 
 
@@ -42,7 +42,7 @@ def test_the_tutorial_file_is_refused_naming_each_setting_lpbench_s_teb_does_not
     message = str(refused.value)
     assert "\n" not in message and message.startswith("local planner 'teb': settings it does not model: ")
     for setting in ("enable_homotopy_class_planning true (it runs as with false)",
-                    "weight_adapt_factor 2 (it runs as with 1.0)", "obstacle_cost_exponent 4 (it runs as with 1.0)"):
+                    "weight_adapt_factor 2 (it runs as with 1.0)"):
         assert setting in message
     assert message.count(" (it runs as with ") == len(UNMODELLED)
 
