@@ -15,6 +15,10 @@ carries over, with these exceptions:
   that cycle for a quarter of a second;
 - ``obstacles_per_pose`` and the ``ipopt.*`` keys are lpbench's own: the number of nearest scan points
   each band pose is kept away from, and the IPOPT settings of one solve;
+- ``weight_adapt_factor`` defaults to 1 (teb: 2): teb multiplies the obstacle weights by it in each of its
+  ``no_outer_iterations`` rounds, and runs them all; at 1 the weights stay and lpbench's rounds stop once
+  a solve converges, which is usually after the first. At 2 every round is solved: in the office (seed
+  1) a cycle took 9.3 ms on average instead of 6.3 (:mod:`lpbench_teb.planner`);
 - ``include_dynamic_obstacles`` defaults to ``True``: teb's dynamic_reconfigure file
   (``TebLocalPlannerReconfigure.cfg``, the default a ROS user gets) has ``False``, its ``teb_config.h``
   constructor ``True``. lpbench's TEB uses the people a run tracks (``Observation.people``, run setting
@@ -38,8 +42,6 @@ believe is on:
 - homotopy-class planning (``enable_homotopy_class_planning``, on in teb): teb optimises bands in several
   homotopy classes and follows the cheapest; lpbench's TEB optimises the one band along the global path,
   as teb does with it off;
-- ``weight_adapt_factor``: teb multiplies the obstacle weight by it (2) in each outer round; lpbench's
-  weights stay as set (as with 1), and its rounds stop once a solve converges (:mod:`lpbench_teb.planner`);
 - ``obstacle_association_force_inclusion_factor``: teb ties every obstacle within this factor (1.5) times
   ``min_obstacle_dist`` of a pose to that pose, and farther ones (up to the cutoff) to their nearest poses
   only; lpbench's TEB ties each pose to its ``obstacles_per_pose`` nearest scan points within the cutoff
@@ -153,6 +155,7 @@ DEFAULTS: dict[str, Any] = {
     "weight_viapoint": 1.0,
     "weight_prefer_rotdir": 50.0,
     "obstacle_cost_exponent": 1.0,
+    "weight_adapt_factor": 1.0,
     # Recovery
     "oscillation_recovery": True,
     "oscillation_v_eps": 0.1,
@@ -166,7 +169,6 @@ DEFAULTS: dict[str, Any] = {
 
 FIXED: dict[str, Any] = {
     "enable_homotopy_class_planning": False,
-    "weight_adapt_factor": 1.0,
     "divergence_detection_enable": False,
     "divergence_detection": False,
     "costmap_converter_plugin": "",
@@ -258,7 +260,7 @@ class TebConfig:
 
 def _check(p: Mapping[str, Any]) -> None:
     positive = ("dt_ref", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "max_global_plan_lookahead_dist",
-                "min_resolution_collision_check_angular", "obstacle_cost_exponent")
+                "min_resolution_collision_check_angular", "obstacle_cost_exponent", "weight_adapt_factor")
     for key in positive:
         if not float(p[key]) > 0.0:
             raise UserError(f"teb: {key} must be positive, got {p[key]}")

@@ -10,8 +10,12 @@ Each :meth:`TebPlanner.compute`:
 3. runs up to ``no_outer_iterations`` rounds (four times as many for a fresh band) of resize
    (``dt_ref`` ± ``dt_hysteresis``) → associate scan points → IPOPT solve of at most
    ``no_inner_iterations`` iterations and ``ipopt.max_cpu_time`` s, stopping early once a solve
-   converges and the band needs no resizing. The time limit is a safety net: a solve it cuts short
-   depends on the machine's speed, which the iteration limit alone would not;
+   converges and the band needs no resizing. With a ``weight_adapt_factor`` other than 1 every round
+   runs, as in teb, and each multiplies the obstacle weights (``weight_obstacle``,
+   ``weight_dynamic_obstacle``) by the factor once more: by 1, f, f², … over teb's
+   ``no_outer_iterations`` rounds, starting again at 1 for each further such block a fresh band gets.
+   The time limit is a safety net: a solve it cuts short depends on the machine's speed, which the
+   iteration limit alone would not;
 4. checks the first ``feasibility_check_no_poses`` poses after the start (all with -1), and with
    ``feasibility_check_lookahead_distance`` those before the first pose farther than that from the
    start, whatever their number (as teb's code does), for footprint collisions with the scan; a failed
@@ -123,6 +127,7 @@ class TebPlanner:
             if self.dynamic_spec is not None and prebuild_dynamic:
                 built_solver(self.dynamic_spec.shape, size)
         self._turning_specs: dict[ProblemSpec, ProblemSpec] = {}
+        self._adapted_specs: dict[tuple[ProblemSpec, int], ProblemSpec] = {}
         self._oscillation = OscillationRecovery.from_config(config, control_period)
         self._last_command = Twist()
         self._route: Route | None = None
@@ -262,19 +267,28 @@ class TebPlanner:
             turn = NONE
         iterations, solve_time = 0, 0.0
         band = self._resized(band)
-        for _ in range(int(cfg["no_outer_iterations"]) * (FRESH_BAND_ROUNDS if fresh else 1)):
+        outer, adapt = int(cfg["no_outer_iterations"]), float(cfg["weight_adapt_factor"])
+        for round_ in range(outer * (FRESH_BAND_ROUNDS if fresh else 1)):
             association = field.associate(band.poses, k, affected)
             via, via_on = self._attach_via(band, local.via)
-            problem = BandProblem(spec, len(band))
+            problem = BandProblem(spec if adapt == 1.0 else self._adapted(spec, round_ % outer), len(band))
             solution = problem.solve(band, velocity, stop, association.points, via, via_on, people, turn)
             iterations += solution.iterations
             solve_time += solution.solve_time
             if solution.status == FAILED:
                 break
             band = self._resized(solution.band)
-            if solution.status == SOLVED and len(band) == len(solution.band):
+            if adapt == 1.0 and solution.status == SOLVED and len(band) == len(solution.band):
                 break
         return Outcome(solution, iterations, solve_time, association.count, 0 if people is None else len(people))
+
+    def _adapted(self, spec: ProblemSpec, round_: int) -> ProblemSpec:
+        """``spec`` with its obstacle weights adapted for round ``round_`` of teb's outer loop (cached)."""
+        key = (spec, round_)
+        if key not in self._adapted_specs:
+            multiplier = float(self.config["weight_adapt_factor"]) ** round_
+            self._adapted_specs[key] = spec.with_obstacle_weights_times(multiplier)
+        return self._adapted_specs[key]
 
     def _dynamic_obstacles(self, tracked: TrackedPeople | None, band: Band) -> FloatArray | None:
         """The tracked people this cycle's problem holds, (P, 5) rows x, y, vx, vy, radius in ``map``: at

@@ -62,6 +62,7 @@ compromise. Per pose pair i -> i+1 with ``d = p_{i+1} - p_i``:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
@@ -157,6 +158,14 @@ class ProblemSpec:
             max_cpu_time=self.max_cpu_time,
             hessian_approximation=self.hessian_approximation,
         )
+
+    def with_obstacle_weights_times(self, multiplier: float) -> ProblemSpec:
+        """This spec with ``weight_obstacle`` and ``weight_dynamic_obstacle`` times ``multiplier`` (teb's
+        weight adaptation; the inflation weights stay): the same problem, other numbers."""
+        w = self.weights
+        weights = dataclasses.replace(w, obstacle=w.obstacle * multiplier,
+                                      dynamic_obstacle=w.dynamic_obstacle * multiplier)
+        return dataclasses.replace(self, weights=weights)
 
     @functools.cached_property
     def numbers(self) -> FloatArray:

@@ -3,8 +3,9 @@
 (``weight_kinematics_turning_radius * max(0, min_turning_radius |dth| - |d|)²``), each checked as a
 value (the objective at the initial band, with the term and without) and as behaviour (what the optimised
 band does with it and without it); the preferred turning direction of an oscillation recovery, as a
-value (its behaviour is in ``test_oscillation.py``); and the obstacle penalty raised to teb's
-``obstacle_cost_exponent``, as a value and as behaviour."""
+value (its behaviour is in ``test_oscillation.py``); the obstacle penalty raised to teb's
+``obstacle_cost_exponent``, as a value and as behaviour; and the obstacle weights of teb's weight
+adaptation, as a value."""
 
 from __future__ import annotations
 
@@ -158,6 +159,20 @@ def test_the_obstacle_cost_exponent_raises_the_penalty_relative_to_min_obstacle_
                                       near=above).band for e in (1.0, 4.0))
     assert line_clearance(raised_band, above).min() < line_clearance(linear_band, above).min() - 0.1
     assert raised_band.duration < linear_band.duration
+
+
+def test_weight_adaptation_multiplies_the_obstacle_weights_and_leaves_the_inflation_s(robot):
+    band = straight_band((3.0, 0.0, 0.0))
+    above = np.column_stack([band.poses[1:-1, 0], np.full(SIZE - 2, 0.3)])
+    spec = spec_of(robot)
+    adapted = spec.with_obstacle_weights_times(4.0)
+    assert adapted.shape == spec.shape  # the same compiled problem, other numbers
+    assert (adapted.weights.obstacle, adapted.weights.dynamic_obstacle) == (200.0, 200.0)
+    assert adapted.weights.inflation == spec.weights.inflation
+    penalty = DEFAULTS["min_obstacle_dist"] + DEFAULTS["penalty_epsilon"] - 0.3
+    expected = 3.0 * DEFAULTS["weight_obstacle"] * (SIZE - 2) * penalty**2
+    got = initial_cost(adapted, band, near=above) - initial_cost(spec, band, near=above)
+    assert got == pytest.approx(expected, rel=1e-9)
 
 
 def test_a_band_of_start_and_goal_alone_is_resized_to_the_fewest_poses_a_problem_takes(robot):

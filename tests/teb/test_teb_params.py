@@ -15,7 +15,7 @@ from lpbench_teb.plugin import lpbench_local_planners
 from tests.parameter_names import nested_file, parameter_names
 
 TEB_FILE = Path(__file__).resolve().parents[1] / "data" / "teb_diff_drive_params.yaml"
-UNMODELLED = {"enable_homotopy_class_planning": "False", "weight_adapt_factor": "1"}
+UNMODELLED = {"enable_homotopy_class_planning": "False"}
 """The tutorial file's settings lpbench's TEB does not model, and the values it runs as with."""
 
 
@@ -35,15 +35,13 @@ def edited(tmp_path: Path) -> Path:
     return path
 
 
-def test_the_tutorial_file_is_refused_naming_each_setting_lpbench_s_teb_does_not_model():
+def test_the_tutorial_file_is_refused_naming_the_setting_lpbench_s_teb_does_not_model():
     component = teb()
     with pytest.raises(UserError) as refused:
         component.parameters(read_param_file(TEB_FILE, component.defaults), "local planner 'teb'")
     message = str(refused.value)
     assert "\n" not in message and message.startswith("local planner 'teb': settings it does not model: ")
-    for setting in ("enable_homotopy_class_planning true (it runs as with false)",
-                    "weight_adapt_factor 2 (it runs as with 1.0)"):
-        assert setting in message
+    assert "enable_homotopy_class_planning true (it runs as with false)" in message
     assert message.count(" (it runs as with ") == len(UNMODELLED)
 
 

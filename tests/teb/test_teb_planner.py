@@ -138,6 +138,18 @@ def test_band_keeps_min_obstacle_dist_from_an_obstacle_on_the_path(robot, make_o
     assert planner.diagnostics()["obstacles"] > 0
 
 
+def test_with_weight_adaptation_every_outer_round_runs_as_in_teb(robot, make_obs, make_box):
+    scene = np.vstack([make_box(3.0, 0.0, 5.0, 2.5), make_box(1.6, 0.1, 0.2, 0.2)])
+    warm = {}
+    for factor in (1.0, 2.0):
+        planner = make_teb({**DEFAULTS, "weight_adapt_factor": factor, "include_dynamic_obstacles": False}, robot)
+        planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
+        settle(planner, make_obs, scene, Pose2D(0.0, 0.0), 3)
+        warm[factor] = planner.diagnostics()["iterations"]
+    rounds = DEFAULTS["no_outer_iterations"]
+    assert warm[1.0] < rounds <= warm[2.0]  # a converged warm band stops after one round, unless adapting
+
+
 def test_warm_started_solve_takes_fewer_iterations_than_a_cold_one(robot, make_obs, corridor):
     params = {**DEFAULTS, "no_inner_iterations": 200, "no_outer_iterations": 1,
               "ipopt.max_cpu_time": UNREACHED_CPU_TIME_S}
