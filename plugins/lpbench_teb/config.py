@@ -1,7 +1,13 @@
 """Parameters of the TEB planner: the flat defaults the core validates against, and their typed view.
 
-Names and defaults are those of teb_local_planner (its ROS wiki / ``teb_config.h``), so a teb YAML file
-carries over, with these exceptions:
+Names and defaults are those of teb_local_planner's ``teb_config.h`` (what its ROS 2 port starts with; the
+dynamic_reconfigure file a ROS 1 user gets differs in ``obstacle_poses_affected`` 30,
+``force_reinit_new_goal_angular`` 0.78, ``yaw_goal_tolerance`` 0.1 and ``include_dynamic_obstacles``
+false), so a teb YAML file carries over, with these exceptions:
+
+- ``penalty_epsilon`` is 0.1, as teb's ROS wiki gives it; both of teb's sources have 0.05;
+- ``max_global_plan_lookahead_dist`` is 3.0 m, as teb's dynamic_reconfigure file and ROS wiki give it
+  (``teb_config.h``: 1 m);
 
 - the robot limits default to the MiR100 of the benchmarked paper (``max_vel_x`` 1.0 m/s,
   ``max_vel_x_backwards`` 0.2 m/s, ``max_vel_theta`` 1.5 rad/s, ``acc_lim_x`` 2.0 m/s²,
