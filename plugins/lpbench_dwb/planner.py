@@ -95,7 +95,8 @@ class DWBPlanner:
         return self.last_trajectory
 
     def diagnostics(self) -> Mapping[str, float]:
-        """Last cycle: total cost of the chosen rollout, each critic's weighted share, samples, legal ones."""
+        """Last cycle: total cost of the chosen rollout, each critic's weighted share, samples, legal ones,
+        and ``sim_period`` (s, the time since the previous call: the LimitedAccelGenerator's window)."""
         return dict(self._diagnostics)
 
     def _period(self, t: float) -> float:

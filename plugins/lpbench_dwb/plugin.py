@@ -9,8 +9,8 @@ exceptions:
 - critics and their scales, the granularities and the align critics' forward_point_distance are those of
   nav2's tutorial configuration (nav2_bringup's nav2_params.yaml), except that ObstacleFootprint takes
   BaseObstacle's place: BaseObstacle checks the cell under the base's centre against the inscribed radius
-  (0.293 m here), so the corners of a 0.90 x 0.586 m base reach 0.24 m further and it drives its front
-  into obstacles straight ahead. nav2 weights ObstacleFootprint ``resolution * scale`` (BaseObstacle:
+  (0.303 m with the 0.01 m footprint padding), so the corners of a 0.90 x 0.586 m base reach 0.24 m
+  further and it drives its front into obstacles straight ahead. nav2 weights ObstacleFootprint ``resolution * scale`` (BaseObstacle:
   ``scale``), so its scale 0.4 gives BaseObstacle's weight of 0.02 per unit of cost;
 - ObstacleFootprint also rejects a rollout whose footprint touches an obstacle between costmap cells
   (an exact FCL test, lpbench_dwb.critics.obstacles);
