@@ -96,15 +96,17 @@ class DWBPlanner:
 
     def diagnostics(self) -> Mapping[str, float]:
         """Last cycle: total cost of the chosen rollout, each critic's weighted share, samples, legal ones,
-        and ``sim_period`` (s, the time since the previous call: the LimitedAccelGenerator's window)."""
+        and ``sim_period`` (s, the LimitedAccelGenerator's window, see :meth:`_period`)."""
         return dict(self._diagnostics)
 
     def _period(self, t: float) -> float:
-        """The control period (s): time since the previous cycle, or ``sim_period`` before there is one."""
+        """The time (s) the LimitedAccelGenerator's window spans: since the previous cycle, at most
+        ``sim_period`` (nav2's fixed window, which a cycle after a recovery behaviour also gets), and
+        ``sim_period`` before there is a previous cycle."""
         previous, self._last_time = self._last_time, t
         if previous is None or t <= previous:
             return self.default_period
-        return t - previous
+        return min(t - previous, self.default_period)
 
     def _debrief(self, frame: Frame, command: Twist) -> None:
         for critic in self.critics:

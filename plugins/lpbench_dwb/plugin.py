@@ -15,8 +15,9 @@ exceptions:
 - ObstacleFootprint also rejects a rollout whose footprint touches an obstacle between costmap cells
   (an exact FCL test, lpbench_dwb.critics.obstacles);
 - the local costmap is 5 m square (nav2's tutorial: 3 m), so rollouts at 1 m/s over 1.7 s stay on it;
-- the LimitedAccelGenerator's window spans the time since the previous cycle (nav2: the fixed
-  ``sim_period``); the runner's fixed control rate makes the two the same.
+- the LimitedAccelGenerator's window spans the time since the previous cycle up to ``sim_period``
+  (nav2: always ``sim_period``); at the runner's fixed control rate the two are the same, also in the
+  first cycle after a recovery behaviour.
 
 As in nav2, the StandardTrajectoryGenerator is the default: the window spans what the limits reach in
 ``sim_time`` and each rollout accelerates to its sample, so different speeds end apart. With the

@@ -54,8 +54,11 @@ def test_limited_accel_commands_never_exceed_the_acceleration_limits(make_planne
         cmd = planner.compute(observe(pose, np.empty((0, 2)), t, current))
         assert abs(cmd.vx - current.vx) / dt <= DEFAULTS["acc_lim_x"] + 1e-6
         assert abs(cmd.wz - current.wz) / dt <= DEFAULTS["acc_lim_theta"] + 1e-6
-        assert planner.diagnostics()["sim_period"] == pytest.approx(dt)
-        t += 1.0
+        assert planner.diagnostics()["sim_period"] == pytest.approx(min(dt, planner.default_period))
+        t += 1.0  # a gap, as a recovery behaviour leaves: the next window is nav2's, one control period
+        planner.set_plan(straight_path((0, 0), (6, 0)), Pose2D(6, 0), known_map(world([])))
+        planner.compute(observe(pose, np.empty((0, 2)), t, current))
+        assert planner.diagnostics()["sim_period"] == planner.default_period
 
 
 def test_limited_accel_rollout_holds_the_twist_along_the_arc_and_steps_by_granularity():
