@@ -36,6 +36,23 @@ def box(cx: float, cy: float, half_x: float, half_y: float) -> FloatArray:
     return np.vstack([wall(corners[i], corners[(i + 1) % 4]) for i in range(4)])
 
 
+def model_clearance(poses: FloatArray, points: FloatArray, capsules) -> FloatArray:
+    """(K, P): the distance (m) from the footprint model ``capsules`` (``lpbench_teb.footprint.Capsule``) at
+    each of the (K, 3) ``poses`` to each of the (P, 2) ``points``, both in ``map``: the least over the
+    capsules of the distance to the segment, less its radius."""
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    rel = points[None, :, :] - poses[:, None, :2]
+    local = np.stack([c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1],
+                      -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]], axis=-1)  # (K, P, 2)
+    gaps = []
+    for capsule in capsules:
+        a, d = np.asarray(capsule.a), np.subtract(capsule.b, capsule.a)
+        length2 = float(d @ d)
+        t = np.clip((local - a) @ d / length2, 0.0, 1.0) if length2 > 0 else np.zeros(local.shape[:2])
+        gaps.append(np.linalg.norm(local - (a + t[..., None] * d), axis=-1) - capsule.r)
+    return np.min(gaps, axis=0)
+
+
 def scan_of(points: FloatArray, pose: Pose2D) -> LaserScan:
     """A 360° scan from ``base_link`` at ``pose`` that returns, per beam, the nearest of ``points``."""
     local = pose.inverse().transform_points(points) if len(points) else np.empty((0, 2))

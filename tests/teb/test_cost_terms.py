@@ -19,8 +19,10 @@ import pytest
 from lpbench_core.robot import RobotModel
 from lpbench_teb.band import Band
 from lpbench_teb.config import DEFAULTS
+from lpbench_teb.footprint import Capsule
 from lpbench_teb.plugin import make_teb
 from lpbench_teb.problem import BandProblem, ProblemSpec, Solution
+from tests.teb.conftest import model_clearance
 
 SIZE = 11
 """Poses per band: ten 0.3 s intervals."""
@@ -73,16 +75,6 @@ def turning_radii(band: Band) -> np.ndarray:
     """Per interval: the distance covered over the heading turned (m), as the turning-radius term sees it."""
     d = np.hypot(*np.diff(band.poses[:, :2], axis=0).T)
     return d / np.abs(np.diff(band.poses[:, 2]))
-
-
-def line_clearance(band: Band, points: np.ndarray) -> np.ndarray:
-    """Per inner pose, the distance (m) from the default line footprint model (x in [-0.157, 0.157] of
-    ``base_link``) to that pose's point of ``points`` (SIZE-2, 2)."""
-    poses = band.poses[1:-1]
-    rel = points - poses[:, :2]
-    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-    along, across = c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]
-    return np.hypot(along - np.clip(along, -0.157, 0.157), across)
 
 
 def test_the_via_point_term_is_its_weight_times_the_squared_distances(robot):
@@ -157,7 +149,12 @@ def test_the_obstacle_cost_exponent_raises_the_penalty_relative_to_min_obstacle_
     # at the tutorial's exponent 4 a small shortfall costs little: the band passes nearer, and sooner
     linear_band, raised_band = (solve(spec_of(robot, obstacle_cost_exponent=e, no_inner_iterations=100), band,
                                       near=above).band for e in (1.0, 4.0))
-    assert line_clearance(raised_band, above).min() < line_clearance(linear_band, above).min() - 0.1
+    line = (Capsule((-0.157, 0.0), (0.157, 0.0)),)  # the default line model
+
+    def clearance(band: Band) -> float:  # from each inner pose to its point
+        return float(np.diagonal(model_clearance(band.poses[1:-1], above, line)).min())
+
+    assert clearance(raised_band) < clearance(linear_band) - 0.1
     assert raised_band.duration < linear_band.duration
 
 

@@ -12,8 +12,9 @@ from lpbench_core.errors import PlanningFailed, UserError
 from lpbench_core.geometry import Path, Pose2D, Twist
 from lpbench_core.interfaces import LocalPlanner
 from lpbench_teb.config import DEFAULTS
-from lpbench_teb.footprint import densified, footprint_collides, footprint_model
+from lpbench_teb.footprint import Capsule, densified, footprint_collides, footprint_model
 from lpbench_teb.plugin import lpbench_local_planners, make_teb
+from tests.teb.conftest import model_clearance
 
 LIMIT_TOLERANCE = 1.05
 """Penalised limits may be exceeded by this factor at most on a converged band."""
@@ -46,6 +47,18 @@ def settle(planner, make_obs, scene, pose: Pose2D, cycles: int) -> None:
         planner.compute(make_obs(scene, pose))
 
 
+def band_by_box(planner, make_obs, make_box, box_y: float) -> tuple[np.ndarray, np.ndarray]:
+    """The band of ``planner`` after ten cycles from the origin towards (3.5, 0) in a 10 m x 5 m room with a
+    0.4 m box centred at (1.6, ``box_y``), and the scan points on the box seen from the start (more than 10)."""
+    scene = np.vstack([make_box(3.0, 0.0, 5.0, 2.5), make_box(1.6, box_y, 0.2, 0.2)])
+    planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
+    settle(planner, make_obs, scene, Pose2D(0.0, 0.0), 10)
+    seen = make_obs(scene, Pose2D(0.0, 0.0)).scan_points_in_map()
+    seen = seen[np.abs(seen - [1.6, box_y]).max(axis=1) < 0.25]
+    assert len(seen) > 10
+    return planner.last_band, seen
+
+
 def test_registers_teb_with_every_parameter_flat():
     (component,) = lpbench_local_planners()
     assert isinstance(component, LocalPlannerComponent) and component.name == "teb"
@@ -73,24 +86,10 @@ def test_a_polygon_footprint_model_is_its_edges_closed_and_by_default_the_robot_
 
 def test_a_polygon_band_keeps_min_obstacle_dist_between_the_robot_s_outline_and_an_obstacle_beside_the_path(
         robot, make_obs, make_box):
-    obstacle = make_box(1.6, 0.75, 0.2, 0.2)  # 0.257 m from the robot's side as it drives along y = 0
-    scene = np.vstack([make_box(3.0, 0.0, 5.0, 2.5), obstacle])
     planner = make_teb({**DEFAULTS, "footprint_model.type": "polygon", "min_obstacle_dist": 0.35, "max_samples": 20,
                         "include_dynamic_obstacles": False}, robot)  # fewer problems to build
-    planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
-    settle(planner, make_obs, scene, Pose2D(0.0, 0.0), 10)
-    band = planner.last_band
-    seen = make_obs(scene, Pose2D(0.0, 0.0)).scan_points_in_map()
-    seen = seen[np.abs(seen - [1.6, 0.75]).max(axis=1) < 0.25]
-    assert len(seen) > 10
-    edges = np.array([[c.a, c.b] for c in planner.spec.footprint])  # (K, 2 ends, 2) in base_link
-    c, s = np.cos(band[1:-1, 2]), np.sin(band[1:-1, 2])
-    rel = seen[None, :, :] - band[1:-1, None, :2]
-    local = np.stack([c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1],
-                      -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]], axis=-1)  # (poses, points, 2)
-    a, d = edges[:, 0], edges[:, 1] - edges[:, 0]
-    t = np.clip(((local[:, :, None, :] - a) * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
-    gaps = np.linalg.norm(local[:, :, None, :] - (a + t[..., None] * d), axis=-1)
+    band, seen = band_by_box(planner, make_obs, make_box, 0.75)  # 0.257 m from the robot's side along y = 0
+    gaps = model_clearance(band[1:-1, :3], seen, planner.spec.footprint)
     assert gaps.min() >= 0.35 - 0.02
     assert band[:, 1].min() < -0.05  # it moved away from the box to keep that
     assert planner.diagnostics()["status"] in (0.0, 1.0)
@@ -114,23 +113,12 @@ def test_free_corridor_band_is_time_optimal_within_limits(robot, make_obs, corri
 
 
 def test_band_keeps_min_obstacle_dist_from_an_obstacle_on_the_path(robot, make_obs, make_box):
-    obstacle = make_box(1.6, 0.1, 0.2, 0.2)
-    scene = np.vstack([make_box(3.0, 0.0, 5.0, 2.5), obstacle])
     planner = make_teb(dict(DEFAULTS), robot)
-    planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
-    settle(planner, make_obs, scene, Pose2D(0.0, 0.0), 10)
-    band = planner.last_band
-    # the part of the box the robot sees from the start: its front face
-    seen = make_obs(scene, Pose2D(0.0, 0.0)).scan_points_in_map()
-    seen = seen[np.abs(seen - [1.6, 0.1]).max(axis=1) < 0.25]
-    assert len(seen) > 10
+    band, seen = band_by_box(planner, make_obs, make_box, 0.1)  # of the box the robot sees its front face
+    obstacle = make_box(1.6, 0.1, 0.2, 0.2)
     # distance from the default line footprint model (x in [-0.157, 0.157] of base_link) to what is seen
-    c, s = np.cos(band[1:-1, 2]), np.sin(band[1:-1, 2])
-    rel = seen[None, :, :] - band[1:-1, None, :2]
-    local_x = c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1]
-    local_y = -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]
-    clearance = np.hypot(local_x - np.clip(local_x, -0.157, 0.157), local_y).min()
-    assert clearance >= DEFAULTS["min_obstacle_dist"] - 0.02
+    line = (Capsule((-0.157, 0.0), (0.157, 0.0)),)
+    assert model_clearance(band[1:-1, :3], seen, line).min() >= DEFAULTS["min_obstacle_dist"] - 0.02
     assert not footprint_collides(robot.footprint, band, obstacle).any()
     v, omega, acc, acc_theta = band_motion(band)
     assert v.max() <= 1.0 * LIMIT_TOLERANCE and np.abs(omega).max() <= 1.5 * LIMIT_TOLERANCE
