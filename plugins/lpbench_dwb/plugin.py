@@ -10,8 +10,9 @@ exceptions:
   nav2's tutorial configuration (nav2_bringup's nav2_params.yaml), except that ObstacleFootprint takes
   BaseObstacle's place: BaseObstacle checks the cell under the base's centre against the inscribed radius
   (0.303 m with the 0.01 m footprint padding), so the corners of a 0.90 x 0.586 m base reach 0.24 m
-  further and it drives its front into obstacles straight ahead. nav2 weights ObstacleFootprint ``resolution * scale`` (BaseObstacle:
-  ``scale``), so its scale 0.4 gives BaseObstacle's weight of 0.02 per unit of cost;
+  further and it drives its front into obstacles straight ahead. nav2 weights ObstacleFootprint
+  ``resolution * scale`` (BaseObstacle: ``scale``), so its scale 0.4 gives BaseObstacle's weight of 0.02
+  per unit of cost;
 - ObstacleFootprint also rejects a rollout whose footprint touches an obstacle between costmap cells
   (an exact FCL test, lpbench_dwb.critics.obstacles);
 - the local costmap is 5 m square (nav2's tutorial: 3 m), so rollouts at 1 m/s over 1.7 s stay on it;

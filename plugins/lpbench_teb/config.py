@@ -65,7 +65,8 @@ horizon. lpbench's TEB, which has no such mode, runs as teb does with either val
 
 The keys that only configure a part that is off (the homotopy classes' own, ``shrink_horizon_min_duration``,
 the converter's rate, the holonomic weights, ``wheelbase``, ``obstacle_proximity_*``) and those that only
-publish or print are accepted and ignored (:data:`IGNORED`); a file's ROS topics, frames and transforms are dropped as any component's are.
+publish or print are accepted and ignored (:data:`IGNORED`); a file's ROS topics, frames and transforms
+are dropped as any component's are.
 
 How teb turns a band into a command, checks it and stops at the goal is modelled with teb's keys and
 defaults (:mod:`lpbench_teb.command`, :mod:`lpbench_teb.planner`): ``control_look_ahead_poses``,
