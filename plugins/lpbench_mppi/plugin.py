@@ -157,7 +157,7 @@ DEFAULTS: dict[str, Any] = {**NAV2_DEFAULTS, **TOP_SPEED}
 
 IGNORED = ("visualize", "TrajectoryVisualizer.*", "publish_optimal_trajectory", "critic_index_to_visualize",
            "vy_std", "vy_max", "ay_max", "ay_min", "PathAngleCritic.forward_preference", "xy_goal_tolerance",
-           "*.inflation_layer_name", "AckermannConstraints.min_turning_r", "*.min_turning_r",
+           "*.inflation_layer_name", "*.min_turning_r",
            "publish_critics_stats")
 """nav2 keys accepted and ignored (see the module's docstring)."""
 

@@ -77,11 +77,14 @@ class CriticParams:
     weight: float
 
     @classmethod
-    def from_params(cls, params: Mapping[str, Any], name: str) -> CriticParams:
+    def from_params(cls, params: Mapping[str, Any], name: str, weighted: bool = True) -> CriticParams:
+        """The critic ``name``'s settings; one that is not ``weighted`` (ObstaclesCritic, which weighs its
+        parts itself) has no ``cost_weight`` and takes 1."""
         power = int(params[f"{name}.cost_power"])
         if power < 1:
             raise UserError(f"mppi: {name}.cost_power must be >= 1, got {power}")
-        return cls(bool(params[f"{name}.enabled"]), power, float(params[f"{name}.cost_weight"]))
+        weight = float(params[f"{name}.cost_weight"]) if weighted else 1.0
+        return cls(bool(params[f"{name}.enabled"]), power, weight)
 
     def apply(self, cost: FloatArray) -> FloatArray:
         """``(cost * weight) ** power``, as nav2 weighs every critic."""

@@ -25,7 +25,6 @@ from typing import Any, Mapping
 import numpy as np
 
 from lpbench_core.costmap import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION, CostmapSettings
-from lpbench_core.errors import UserError
 from lpbench_core.geometry import FloatArray, Footprint
 
 from .base import CriticData, CriticParams
@@ -39,10 +38,7 @@ class ObstaclesCritic:
 
     def __init__(self, params: Mapping[str, Any], footprint: Footprint, settings: CostmapSettings) -> None:
         p = self.name
-        power = int(params[f"{p}.cost_power"])
-        if power < 1:
-            raise UserError(f"mppi: {p}.cost_power must be >= 1, got {power}")
-        self.params = CriticParams(bool(params[f"{p}.enabled"]), power, 1.0)
+        self.params = CriticParams.from_params(params, p, weighted=False)
         self.consider_footprint = bool(params[f"{p}.consider_footprint"])
         self.repulsion_weight = np.float32(params[f"{p}.repulsion_weight"])
         self.critical_weight = np.float32(params[f"{p}.critical_weight"])
