@@ -55,6 +55,22 @@ def _flatten(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def nested(params: Mapping[str, Any]) -> dict[str, Any]:
+    """Dotted parameter names as nested sections, as nav2 and teb files write them (``PathAlign.scale`` ->
+    ``PathAlign: {scale: ...}``); a name that another parameter's name extends stays dotted."""
+    out: dict[str, Any] = {}
+    for name, value in params.items():
+        parts = name.split(".")
+        if any(".".join(parts[:k]) in params for k in range(1, len(parts))):
+            out[name] = value
+            continue
+        node = out
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
 def _sections(mapping: Mapping[str, Any], label: str = "") -> Iterable[tuple[str, Mapping[str, Any]]]:
     """Every mapping in ``mapping`` with the name of the nearest key above it that is not ROS's own."""
     yield label, mapping

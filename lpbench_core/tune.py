@@ -53,6 +53,7 @@ from .executor import Executor, run_campaign
 from .files import read_yaml
 from .names import unknown_name_message
 from .outcome import Outcome
+from .params import nested
 from .registry import Registry
 from .results import ResultsStore, TrialRecord
 from .store_owner import Claim
@@ -429,22 +430,6 @@ def importances_of(study: optuna.Study, space: Space) -> tuple[dict[str, float],
         found = optuna.importance.get_param_importances(
             study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(), params=space.names)
     return {k: float(v) for k, v in found.items()}, ""
-
-
-def nested(params: Mapping[str, Any]) -> dict[str, Any]:
-    """Dotted parameter names as nested sections, as nav2 and teb files write them (``PathAlign.scale`` ->
-    ``PathAlign: {scale: ...}``); a name that another parameter's name extends stays dotted."""
-    out: dict[str, Any] = {}
-    for name, value in params.items():
-        parts = name.split(".")
-        if any(".".join(parts[:k]) in params for k in range(1, len(parts))):
-            out[name] = value
-            continue
-        node = out
-        for part in parts[:-1]:
-            node = node.setdefault(part, {})
-        node[parts[-1]] = list(value) if isinstance(value, tuple) else value
-    return out
 
 
 def controller_yaml(plugin: str, params: Mapping[str, Any], comments: list[str]) -> str:

@@ -8,6 +8,8 @@ from typing import Any, Mapping
 
 import yaml
 
+from lpbench_core.params import nested
+
 DATA = Path(__file__).resolve().parent / "data"
 
 
@@ -19,12 +21,5 @@ def parameter_names(filename: str) -> list[str]:
 
 def nested_file(path: Path, section: str, values: Mapping[str, Any]) -> Path:
     """``path`` written as a ROS parameter file: ``values`` under ``section``, dotted names as nested keys."""
-    root: dict[str, Any] = {}
-    for name, value in values.items():
-        *parents, key = name.split(".")
-        place = root
-        for parent in parents:
-            place = place.setdefault(parent, {})
-        place[key] = value
-    path.write_text(yaml.safe_dump({section: root}))
+    path.write_text(yaml.safe_dump({section: nested(values)}))
     return path

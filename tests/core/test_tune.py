@@ -34,7 +34,8 @@ from lpbench_core.registry import Registry
 from lpbench_core.results import ResultsStore
 from lpbench_core.runner import TrialResult
 from lpbench_core.store_owner import Claim
-from lpbench_core.tune import TuneSummary, Tuning, controller_yaml, nested, penalty, prepare, score
+from lpbench_core.params import nested
+from lpbench_core.tune import TuneSummary, Tuning, controller_yaml, penalty, prepare, score
 from lpbench_core.worker import TrialJob
 
 from .fakes import FAKE, GoToGoal

@@ -69,8 +69,6 @@ def test_lpbench_trial_with_the_tutorial_file_stops_before_the_trial_with_one_li
     assert not (tmp_path / "out").exists()
 
 
-
-
 def test_a_file_setting_every_parameter_teb_reads_loads_at_the_values_lpbench_s_teb_runs_with(tmp_path):
     component = teb()
     names = parameter_names("teb_parameter_names.txt")
