@@ -399,6 +399,7 @@ class OmplPlanner:
         planner = getattr(og, s.planner)(si)
         setup.setPlanner(planner)
 
+        started = time.perf_counter()  # the timed condition's clock starts here, before solve() times anything
         stop = ob.timedPlannerTerminationCondition(s.time_limit)
         budget = IterationBudget(iterations or s.search_iterations)
         if budget.limit:
@@ -411,7 +412,7 @@ class OmplPlanner:
         if not setup.haveExactSolutionPath():
             if budget.limit and budget.exhausted:
                 within = f" in {budget.limit} iterations"
-            elif setup.getLastPlanComputationTime() >= s.time_limit:  # the machine's speed decided this one
+            elif time.perf_counter() - started >= s.time_limit:  # the machine's speed decided this one
                 within = f" within the time limit of {s.time_limit:g} s"
             else:  # the planner ended its search itself
                 within = ""
