@@ -207,9 +207,21 @@ def _symbolic_spec(shape: ProblemShape) -> tuple[ProblemSpec, ca.SX]:
 
 
 @dataclass(frozen=True)
+class CostTerms:
+    """The parts of a band's objective that teb's choice among bands in several homotopy classes weighs
+    apart: the time term (``weight_optimaltime`` times the sum of the squared intervals), the obstacle
+    terms (static and dynamic, with their inflation) and the via-point term."""
+
+    time: float
+    obstacles: float
+    via: float
+
+
+@dataclass(frozen=True)
 class Solution:
     """One IPOPT solve: the optimised band, a status code (:data:`SOLVED`, :data:`STOPPED_EARLY` — the
-    last iterate is used — or :data:`FAILED`), the IPOPT status text, iterations, objective, wall time (s)."""
+    last iterate is used — or :data:`FAILED`), the IPOPT status text, iterations, objective, wall time (s),
+    and the objective's :class:`CostTerms` at the optimised band when they were asked for."""
 
     band: Band
     status: int
@@ -217,6 +229,7 @@ class Solution:
     iterations: int
     cost: float
     solve_time: float
+    terms: CostTerms | None = None
 
 
 def _interval_penalty(value: ca.SX, low: ca.SX, high: ca.SX, eps: ca.SX) -> ca.SX:
@@ -318,11 +331,9 @@ class _Objective:
         return self.spec.weights.prefer_rotdir * ca.sumsqr(ca.fmax(0, -direction * dth))
 
 
-@functools.lru_cache(maxsize=None)
-def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
-    """The IPOPT solver of the problem of ``shape`` for bands of ``size`` poses, and the lower bounds of its
-    variables (converted for the solver once: converting takes tens of µs); built once per process
-    (building takes tens of ms)."""
+def _nlp(shape: ProblemShape, size: int) -> tuple[dict[str, ca.SX], ca.SX]:
+    """The NLP of the problem of ``shape`` for bands of ``size`` poses (variables ``x``, parameters ``p``,
+    objective ``f``), and the :class:`CostTerms` of its objective as an SX vector."""
     objective = _Objective(shape)
     m, k = size - 2, shape.obstacles_per_pose
     q = ca.SX.sym("q", 3 * m)
@@ -336,21 +347,43 @@ def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
     y = ca.vertcat(start[1], q[m : 2 * m], goal[1])
     th = ca.vertcat(start[2], q[2 * m :], goal[2])
     cost = objective.motion(x, y, th, dt, vel0, stop)
-    cost += objective.obstacles(q[:m], q[m : 2 * m], q[2 * m :], ca.reshape(obstacles, m, 2 * k))
+    obstacle_cost = objective.obstacles(q[:m], q[m : 2 * m], q[2 * m :], ca.reshape(obstacles, m, 2 * k))
+    cost += obstacle_cost
     w = objective.spec.weights
-    cost += w.viapoint * ca.sum1(via_on * ((q[:m] - via[:m]) ** 2 + (q[m : 2 * m] - via[m:]) ** 2))
+    via_cost = w.viapoint * ca.sum1(via_on * ((q[:m] - via[:m]) ** 2 + (q[m : 2 * m] - via[m:]) ** 2))
+    cost += via_cost
     parameters = [start, goal, vel0, stop, obstacles, via, via_on]
     if shape.dynamic_obstacles > 0:
         times = ca.SX.sym("times", m)
         people = ca.SX.sym("people", shape.dynamic_obstacles * PERSON_FIELDS)
-        cost += objective.dynamic_obstacles(q[:m], q[m : 2 * m], q[2 * m :], times, people)
+        dynamic_cost = objective.dynamic_obstacles(q[:m], q[m : 2 * m], q[2 * m :], times, people)
+        cost += dynamic_cost
+        obstacle_cost += dynamic_cost
         parameters += [times, people]
     if shape.preferred_turn:
         direction = ca.SX.sym("direction")
         cost += objective.preferred_turn(th, direction)
         parameters.append(direction)
     parameters.append(objective.settings)
-    nlp = {"x": ca.vertcat(q, dt), "p": ca.vertcat(*parameters), "f": cost}
+    terms = ca.vertcat(w.optimaltime * ca.sumsqr(dt), obstacle_cost, via_cost)
+    return {"x": ca.vertcat(q, dt), "p": ca.vertcat(*parameters), "f": cost}, terms
+
+
+@functools.lru_cache(maxsize=None)
+def built_cost_terms(shape: ProblemShape, size: int) -> ca.Function:
+    """The :class:`CostTerms` of the problem of ``shape`` for bands of ``size`` poses, as a function of its
+    variables and parameters (built once per process, when a band's terms are first asked for)."""
+    nlp, terms = _nlp(shape, size)
+    return ca.Function(f"teb_terms_{size}", [nlp["x"], nlp["p"]], [terms])
+
+
+@functools.lru_cache(maxsize=None)
+def built_solver(shape: ProblemShape, size: int) -> tuple[ca.Function, ca.DM]:
+    """The IPOPT solver of the problem of ``shape`` for bands of ``size`` poses, and the lower bounds of its
+    variables (converted for the solver once: converting takes tens of µs); built once per process
+    (building takes tens of ms)."""
+    nlp, _ = _nlp(shape, size)
+    m = size - 2
     options = {
         "print_time": False,
         "error_on_fail": False,
@@ -394,6 +427,7 @@ class BandProblem:
         via_on: FloatArray,
         people: FloatArray | None = None,
         turn: int = 0,
+        with_terms: bool = False,
     ) -> Solution:
         """Optimise ``band`` (its inner poses and intervals are the initial guess, its ends are fixed).
 
@@ -402,7 +436,8 @@ class BandProblem:
         ``people`` (at most ``spec.dynamic_obstacles`` rows of x, y (m), vx, vy (m/s), radius (m) in
         ``map``, now) the dynamic obstacles of a problem built with slots for them, predicted to the times
         of ``band``'s poses; ``turn`` the direction (+1 left, -1 right) a problem built with the preferred
-        turning direction prefers.
+        turning direction prefers. ``with_terms`` adds the objective's :class:`CostTerms` to a finite
+        solution.
         """
         if len(band) != self.size:
             raise ValueError(f"band of {len(band)} poses given to the problem for {self.size}")
@@ -446,7 +481,10 @@ class BandProblem:
         if finite:
             poses[1:-1] = z[: 3 * m].reshape(3, m).T
         dts = z[3 * m :] if finite else band.dts
-        return Solution(Band(poses, dts), status, message, int(stats.get("iter_count", 0)), cost, elapsed)
+        terms = None
+        if with_terms and finite:
+            terms = CostTerms(*built_cost_terms(self.spec.shape, self.size)(z, p).full().ravel().tolist())
+        return Solution(Band(poses, dts), status, message, int(stats.get("iter_count", 0)), cost, elapsed, terms)
 
 
 def dynamic_slots(people: FloatArray | None, slots: int, start: FloatArray) -> FloatArray:

@@ -191,3 +191,33 @@ def test_a_band_of_start_and_goal_alone_associates_no_obstacle():
     field = ObstacleField(np.array([[1.0, 0.2], [1.5, -0.3]]), Pose2D(0.0, 0.0), 10.0, 1.5)
     association = field.associate(np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]]), 4, 10)
     assert association.points.shape == (0, 4, 2)
+
+
+def test_the_cost_terms_a_choice_among_bands_weighs_are_the_objective_s_time_obstacle_and_via_point_terms(robot):
+    band = straight_band((3.0, 0.0, 0.0))
+    inner = band.poses[1:-1]
+    above = np.column_stack([inner[:, 0], np.full(SIZE - 2, 0.3)])  # 0.3 m from the line model
+    via = arc_via_points(band)
+    person = np.array([[1.5, -0.8, 0.0, 0.0, 0.3]])  # standing 0.8 m to the right of the middle, 0.3 m across
+    spec = dataclasses.replace(spec_of(robot, max_samples=SIZE), dynamic_obstacles=1, max_iter=0)
+    points = np.full((SIZE - 2, spec.obstacles_per_pose, 2), 1e3)
+    points[:, 0] = above
+    solution = BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, points, via, np.ones(SIZE - 2), person,
+                                             with_terms=True)
+    line = (Capsule((-0.157, 0.0), (0.157, 0.0)),)
+    to_person = model_clearance(inner, person[:, :2], line)[:, 0] - 0.3
+    d, eps, inflation = DEFAULTS["min_obstacle_dist"], DEFAULTS["penalty_epsilon"], DEFAULTS["inflation_dist"]
+    static = (DEFAULTS["weight_obstacle"] * (SIZE - 2) * (d + eps - 0.3) ** 2
+              + DEFAULTS["weight_inflation"] * (SIZE - 2) * (inflation - 0.3) ** 2)
+    dynamic = (DEFAULTS["weight_dynamic_obstacle"] * np.sum(np.maximum(0.0, d + eps - to_person) ** 2)
+               + DEFAULTS["weight_dynamic_obstacle_inflation"]
+               * np.sum(np.maximum(0.0, DEFAULTS["dynamic_obstacle_inflation_dist"] - to_person) ** 2))
+    assert dynamic > 0.0
+    terms = solution.terms
+    assert terms.time == pytest.approx(DEFAULTS["weight_optimaltime"] * (SIZE - 1) * 0.3**2, rel=1e-12)
+    assert terms.obstacles == pytest.approx(static + dynamic, rel=1e-9)
+    assert terms.via == pytest.approx(DEFAULTS["weight_viapoint"] * np.sum(via[:, 1] ** 2), rel=1e-9)
+    assert terms.time + terms.obstacles + terms.via <= solution.cost
+    assert solution.cost - (terms.time + terms.obstacles + terms.via) == pytest.approx(
+        initial_cost(spec_of(robot, max_samples=SIZE), band) - terms.time, rel=1e-9)  # the rest: the motion's own
+    assert BandProblem(spec, SIZE).solve(band, (0.0, 0.0), True, points, via, np.ones(SIZE - 2), person).terms is None
