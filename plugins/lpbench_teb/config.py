@@ -37,7 +37,12 @@ false), so a teb YAML file carries over, with these exceptions:
   static points (0.15 m: three standard deviations of the runner's default tracking error,
   ``track_noise_xy`` 0.05 m); see :mod:`lpbench_teb.planner`. ``weight_dynamic_obstacle``,
   ``weight_dynamic_obstacle_inflation`` and ``dynamic_obstacle_inflation_dist`` are teb's, with its
-  defaults (50, 0.1, 0.6 m).
+  defaults (50, 0.1, 0.6 m);
+- ``enable_homotopy_class_planning`` defaults to ``False`` (teb: ``True``): with it on, teb optimises bands
+  in up to ``max_number_classes`` homotopy classes every cycle and follows the cheapest, which multiplies
+  a cycle's solves by up to that number. lpbench's TEB models it with teb's keys and defaults
+  (:mod:`lpbench_teb.homotopy`, :mod:`lpbench_teb.selection`) and runs, by default, the one band along the
+  global path, as teb does with it off.
 
 teb's oscillation recovery is modelled, with teb's keys and defaults (``oscillation_recovery`` and the
 ``oscillation_*`` keys, ``weight_prefer_rotdir``; see :mod:`lpbench_teb.oscillation`). These parts of
@@ -45,9 +50,8 @@ teb_local_planner are not (:data:`FIXED`): a teb file may set their keys to the 
 behaves as with, and any other value is refused as not modelled, so that no one benchmarks a feature they
 believe is on:
 
-- homotopy-class planning (``enable_homotopy_class_planning``, on in teb): teb optimises bands in several
-  homotopy classes and follows the cheapest; lpbench's TEB optimises the one band along the global path,
-  as teb does with it off;
+- homotopy-class planning's simple exploration (``simple_exploration``, off in teb), which places keypoints
+  beside each obstacle's centroid; the probabilistic roadmap is modelled (above);
 - ``obstacle_association_force_inclusion_factor``: teb ties every obstacle within this factor (1.5) times
   ``min_obstacle_dist`` of a pose to that pose, and farther ones (up to the cutoff) to their nearest poses
   only; lpbench's TEB ties each pose to its ``obstacles_per_pose`` nearest scan points within the cutoff
@@ -63,10 +67,14 @@ infeasible band, but its condition compares the local goal's index in the global
 the part of the plan ahead of the robot, which that index is never below, so teb never shortens its
 horizon. lpbench's TEB, which has no such mode, runs as teb does with either value, and accepts the key.
 
-The keys that only configure a part that is off (the homotopy classes' own, ``shrink_horizon_min_duration``,
-the converter's rate, the holonomic weights, ``wheelbase``, ``obstacle_proximity_*``) and those that only
-publish or print are accepted and ignored (:data:`IGNORED`); a file's ROS topics, frames and transforms
-are dropped as any component's are.
+The keys that only configure a part that is off (simple exploration's ``obstacle_keypoint_offset``,
+``shrink_horizon_min_duration``, the converter's rate, the holonomic weights, ``wheelbase``,
+``obstacle_proximity_*``), those of teb's H-signature (``h_signature_*``: lpbench's TEB tells classes
+apart by winding angles, which need no tuning), ``enable_multithreading`` (the bands are optimised one
+after the other, with the same result) and those that only publish or print are accepted and ignored
+(:data:`IGNORED`); a file's ROS topics, frames and transforms are dropped as any component's are.
+``roadmap_graph_samples`` (the name teb's ROS 2 port and its ROS 1 parameter server read) and
+``roadmap_graph_no_samples`` (ROS 1's dynamic_reconfigure name) both set the roadmap's sample count.
 
 How teb turns a band into a command, checks it and stops at the goal is modelled with teb's keys and
 defaults (:mod:`lpbench_teb.command`, :mod:`lpbench_teb.planner`): ``control_look_ahead_poses``,
@@ -169,13 +177,34 @@ DEFAULTS: dict[str, Any] = {
     "oscillation_omega_eps": 0.1,
     "oscillation_recovery_min_duration": 10.0,
     "oscillation_filter_duration": 10.0,
+    # Homotopy-class planning (off, see the module docstring)
+    "enable_homotopy_class_planning": False,
+    "max_number_classes": 5,
+    "max_number_plans_in_current_class": 1,
+    "selection_cost_hysteresis": 1.0,
+    "selection_prefer_initial_plan": 0.95,
+    "selection_obst_cost_scale": 100.0,
+    "selection_viapoint_cost_scale": 1.0,
+    "selection_alternative_time_cost": False,
+    "selection_dropping_probability": 0.0,
+    "switching_blocking_period": 0.0,
+    "roadmap_graph_no_samples": 15,
+    "roadmap_graph_samples": None,
+    "roadmap_graph_area_width": 6.0,
+    "roadmap_graph_area_length_scale": 1.0,
+    "obstacle_heading_threshold": 0.45,
+    "viapoints_all_candidates": True,
+    "delete_detours_backwards": True,
+    "detours_orientation_tolerance": 0.5 * math.pi,
+    "length_start_orientation_vector": 0.4,
+    "max_ratio_detours_duration_best_duration": 3.0,
     # IPOPT (lpbench)
     "ipopt.max_cpu_time": 0.5,
     "ipopt.hessian_approximation": "exact",
 }
 
 FIXED: dict[str, Any] = {
-    "enable_homotopy_class_planning": False,
+    "simple_exploration": False,
     "divergence_detection_enable": False,
     "divergence_detection": False,
     "costmap_converter_plugin": "",
@@ -193,11 +222,9 @@ FIXED: dict[str, Any] = {
 """teb keys lpbench's TEB models at one value only: the value it behaves as with (see the module docstring)."""
 
 IGNORED = (
-    # homotopy-class planning, off (FIXED)
-    "enable_multithreading", "simple_exploration", "max_number_classes", "selection_*", "switching_blocking_period",
-    "roadmap_graph_*", "h_signature_*", "obstacle_keypoint_offset", "obstacle_heading_threshold",
-    "viapoints_all_candidates", "delete_detours_backwards", "detours_orientation_tolerance",
-    "length_start_orientation_vector", "max_ratio_detours_duration_best_duration", "max_number_plans_in_current_class",
+    # homotopy-class planning: the bands are optimised one after the other, with the same result; classes
+    # are told apart by winding angles, which need no tuning; keypoints are simple exploration's (FIXED)
+    "enable_multithreading", "h_signature_*", "obstacle_keypoint_offset",
     # a mode teb never enters (see the module docstring)
     "shrink_horizon_backup",
     # parts that are off (FIXED), and a diff drive's unused holonomic and car-like settings
@@ -264,6 +291,14 @@ class TebConfig:
     def __getitem__(self, key: str) -> Any:
         return self.params[key]
 
+    @property
+    def roadmap_samples(self) -> int:
+        """The roadmap's sample count: ``roadmap_graph_samples`` (the name teb's ROS 2 port and ROS 1's
+        parameter server read) when given, else ``roadmap_graph_no_samples`` (ROS 1's dynamic_reconfigure
+        name, which replaces the other as its server starts)."""
+        given = self.params["roadmap_graph_samples"]
+        return int(self.params["roadmap_graph_no_samples"] if given is None else given)
+
 
 def _check(p: Mapping[str, Any]) -> None:
     positive = ("dt_ref", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta", "max_global_plan_lookahead_dist",
@@ -293,10 +328,40 @@ def _check(p: Mapping[str, Any]) -> None:
     vertices = p["footprint_model.vertices"]
     if p["footprint_model.type"] == "polygon" and vertices is not None and not _is_polygon(vertices):
         raise UserError(f"teb: footprint_model.vertices must be three or more [x, y] points (m), got {vertices}")
+    _check_homotopy(p)
     if p["ipopt.hessian_approximation"] not in HESSIAN_APPROXIMATIONS:
         raise UserError(f"teb: ipopt.hessian_approximation must be one of {', '.join(HESSIAN_APPROXIMATIONS)}")
     if float(p["ipopt.max_cpu_time"]) <= 0.0:
         raise UserError("teb: ipopt.max_cpu_time must be positive")
+
+
+def _check_homotopy(p: Mapping[str, Any]) -> None:
+    """The ranges of the homotopy-class planning keys (teb's dynamic_reconfigure ranges where it has them)."""
+    samples = p["roadmap_graph_samples"]
+    if samples is not None and (not isinstance(samples, int) or isinstance(samples, bool)):
+        raise UserError(f"teb: roadmap_graph_samples must be a whole number, got {samples!r}")
+    for key in ("max_number_classes", "roadmap_graph_no_samples", "roadmap_graph_samples"):
+        if p[key] is not None and int(p[key]) < 1:
+            raise UserError(f"teb: {key} must be at least 1, got {p[key]}")
+    both = (p["roadmap_graph_samples"], p["roadmap_graph_no_samples"])
+    if both[0] is not None and both[1] != DEFAULTS["roadmap_graph_no_samples"] and int(both[0]) != int(both[1]):
+        raise UserError(f"teb: roadmap_graph_samples {both[0]} and roadmap_graph_no_samples {both[1]} are two names "
+                        "of the roadmap's sample count; give one")
+    if not 1 <= int(p["max_number_plans_in_current_class"]) <= int(p["max_number_classes"]):
+        raise UserError("teb: need 1 <= max_number_plans_in_current_class <= max_number_classes, got "
+                        f"{p['max_number_plans_in_current_class']} and {p['max_number_classes']}")
+    for key in ("roadmap_graph_area_width", "roadmap_graph_area_length_scale",
+                "max_ratio_detours_duration_best_duration"):
+        if not float(p[key]) > 0.0:
+            raise UserError(f"teb: {key} must be positive, got {p[key]}")
+    for key in ("selection_cost_hysteresis", "selection_prefer_initial_plan", "selection_obst_cost_scale",
+                "selection_viapoint_cost_scale", "switching_blocking_period", "detours_orientation_tolerance",
+                "length_start_orientation_vector"):
+        if not float(p[key]) >= 0.0:
+            raise UserError(f"teb: {key} must not be negative, got {p[key]}")
+    for key in ("selection_dropping_probability", "obstacle_heading_threshold"):
+        if not 0.0 <= float(p[key]) <= 1.0:
+            raise UserError(f"teb: {key} must be in [0, 1], got {p[key]}")
 
 
 def _is_polygon(vertices: Any) -> bool:

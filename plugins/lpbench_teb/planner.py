@@ -43,6 +43,14 @@ static points and against each used person's disc where it is predicted at that 
 without tracked people (``people`` is ``None`` or empty, or ``include_dynamic_obstacles`` false) solves
 the problem without dynamic obstacles, exactly as before they existed.
 
+With ``enable_homotopy_class_planning`` (teb's homotopy-class planning; off by default) a cycle works on
+bands in up to ``max_number_classes`` homotopy classes instead of one: last cycle's, the global plan's
+band of step 2 and bands along the paths of a probabilistic roadmap, one per class
+(:mod:`lpbench_teb.homotopy`). Each is optimised as in step 3, and the command comes from the cheapest by
+teb's selection rule (:mod:`lpbench_teb.selection`) that passes the check of step 4; one that fails it is
+dropped and the next cheapest tried, unless it was last cycle's band, in place of step 4's retry. With no
+obstacle in sight there is one class, and the commands are those of the one band.
+
 Everything is in ``map`` except the command, which is in ``base_link``.
 """
 
@@ -66,15 +74,21 @@ from .band import Band
 from .command import CommandRule
 from .config import TebConfig
 from .footprint import densified, footprint_collides, footprint_model, footprint_touches_discs
+from .homotopy import roadmap_nodes, roadmap_paths, same_class, winding
 from .obstacles import ObstacleField
 from .oscillation import NONE, OscillationRecovery
 from .problem import FAILED, SOLVED, BandProblem, ProblemSpec, Solution, built_solver, predicted_positions
 from .route import LocalPlan, Route
+from .selection import SelectionRule, is_detour, start_heading
 
 DIAGNOSTICS = (
     "status", "iterations", "cost", "band_size", "band_duration", "obstacles", "solve_time", "reinitialised",
     "goal_reached", "dynamic_obstacles", "preferred_turn",
 )
+CLASS_DIAGNOSTICS = ("bands", "switched")
+"""The diagnostics homotopy-class planning adds."""
+ROADMAP_STREAM = 0x54454248
+"""Mixed with the trial's seed into the roadmap's sampling seed ("TEBH"): a stream of the planner's own."""
 FRESH_BAND_ROUNDS = 4
 """Factor on the optimisation rounds of a band built afresh (first cycle, goal jump, retry)."""
 PROGRESS_WINDOW = 2.0
@@ -92,12 +106,27 @@ class Outcome:
     dynamic_obstacles: int = 0
 
 
+@dataclass(eq=False)
+class Candidate:
+    """A band homotopy-class planning keeps from cycle to cycle, with what the current cycle found of it:
+    its winding angles about the cycle's obstacle points (:mod:`lpbench_teb.homotopy`), whether it was
+    built this cycle, and its optimisation (``None`` before it); ``optimised`` is false when its last
+    optimisation failed."""
+
+    band: Band
+    angles: FloatArray
+    fresh: bool = False
+    outcome: Outcome | None = None
+    optimised: bool = True
+
+
 class TebPlanner:
     """Timed elastic band local planner (Rösmann et al.) solved with IPOPT through CasADi, called every
     ``control_period`` s."""
 
     def __init__(
-        self, config: TebConfig, robot: RobotModel, control_period: float, prebuild_dynamic: bool = True
+        self, config: TebConfig, robot: RobotModel, control_period: float, prebuild_dynamic: bool = True,
+        seed: int = 0,
     ) -> None:
         self.config = config
         self.robot = robot
@@ -134,6 +163,18 @@ class TebPlanner:
         self._band: Band | None = None
         self._diagnostics: dict[str, float] = {}
         self.last_band: FloatArray | None = None
+        self._classes = bool(config["enable_homotopy_class_planning"])
+        self._candidates: list[Candidate] = []
+        self._best: Candidate | None = None
+        self._switched_at = -math.inf
+        self._rng = np.random.default_rng([seed, ROADMAP_STREAM])
+        self._selection = SelectionRule(
+            obstacle_scale=float(config["selection_obst_cost_scale"]),
+            via_scale=float(config["selection_viapoint_cost_scale"]),
+            alternative_time=bool(config["selection_alternative_time_cost"]),
+            hysteresis=float(config["selection_cost_hysteresis"]),
+            prefer_initial=float(config["selection_prefer_initial_plan"]),
+        )
 
     # -- LocalPlanner -------------------------------------------------------------------------------
 
@@ -149,7 +190,8 @@ class TebPlanner:
             raise PlanningFailed("TEB has no global plan")
         start = obs.pose
         if self._reached(obs):
-            self._diagnostics = dict.fromkeys(DIAGNOSTICS, 0.0) | {"cost": math.nan, "goal_reached": 1.0}
+            keys = DIAGNOSTICS + (CLASS_DIAGNOSTICS if self._classes else ())
+            self._diagnostics = dict.fromkeys(keys, 0.0) | {"cost": math.nan, "goal_reached": 1.0}
             return Twist()
         turn = NONE
         if self._oscillation is not None:
@@ -177,6 +219,8 @@ class TebPlanner:
             cutoff,
         )
         velocity = (obs.velocity.vx, obs.velocity.wz)
+        if self._classes:
+            return self._follow_cheapest_class(obs.t, start, local, planning, sensed, velocity, people, turn)
         outcome = self._optimise(band, velocity, local, planning, fresh=not warm, people=people, turn=turn)
         problem = self._problem_with(outcome, sensed, people)
         if problem and warm:
@@ -205,6 +249,14 @@ class TebPlanner:
     def local_plan(self) -> FloatArray | None:
         """The band the last command came from, (N, 3) poses in ``map``; ``None`` after a failed cycle."""
         return None if self._band is None else self._band.as_array()[:, :3]
+
+    def class_bands(self) -> list[FloatArray]:
+        """With homotopy-class planning, the bands the last cycle kept, one per class (teb publishes them as
+        its TEB container), the followed one first; each (N, 4) as :meth:`Band.as_array`. Without it, the
+        followed band alone; none after a failed cycle."""
+        if not self._classes:
+            return [] if self._band is None else [self._band.as_array()]
+        return [c.band.as_array() for c in sorted(self._candidates, key=lambda c: c is not self._best)]
 
     def expected_sizes(self) -> range:
         """Band sizes a cycle is likely to need, built up front so no cycle pays for building a problem:
@@ -249,12 +301,14 @@ class TebPlanner:
         fresh: bool,
         people: FloatArray | None = None,
         turn: int = NONE,
+        with_terms: bool = False,
     ) -> Outcome:
         """Rounds of resize, associate, solve; a fresh band, far from any optimum, gets
         :data:`FRESH_BAND_ROUNDS` times ``no_outer_iterations`` rounds. ``people`` (P, 5: x, y, vx, vy,
         radius), when given, are the dynamic obstacles of the problem with slots for them; ``turn``, when
         not :data:`~lpbench_teb.oscillation.NONE`, the turning direction the band prefers (unless
-        ``weight_prefer_rotdir`` is 0, as teb then adds no such term)."""
+        ``weight_prefer_rotdir`` is 0, as teb then adds no such term); ``with_terms``, that the solutions
+        carry their cost terms."""
         cfg = self.config
         stop = local.final and not cfg["free_goal_vel"]
         k, affected = int(cfg["obstacles_per_pose"]), int(cfg["obstacle_poses_affected"])
@@ -272,7 +326,7 @@ class TebPlanner:
             association = field.associate(band.poses, k, affected)
             via, via_on = self._attach_via(band, local.via)
             problem = BandProblem(spec if adapt == 1.0 else self._adapted(spec, round_ % outer), len(band))
-            solution = problem.solve(band, velocity, stop, association.points, via, via_on, people, turn)
+            solution = problem.solve(band, velocity, stop, association.points, via, via_on, people, turn, with_terms)
             iterations += solution.iterations
             solve_time += solution.solve_time
             if solution.status == FAILED:
@@ -281,6 +335,143 @@ class TebPlanner:
             if adapt == 1.0 and solution.status == SOLVED and len(band) == len(solution.band):
                 break
         return Outcome(solution, iterations, solve_time, association.count, 0 if people is None else len(people))
+
+    def _follow_cheapest_class(
+        self,
+        t: float,
+        start: Pose2D,
+        local: LocalPlan,
+        field: ObstacleField,
+        sensed: ObstacleField,
+        velocity: tuple[float, float],
+        people: FloatArray | None,
+        turn: int,
+    ) -> Twist:
+        """A cycle of homotopy-class planning (teb's ``HomotopyClassPlanner::plan``): keep last cycle's
+        bands, one per class; add the global plan's band and the roadmap's if their classes are new, up to
+        ``max_number_classes``; optimise them all; command from the cheapest (:mod:`lpbench_teb.selection`)
+        that passes the feasibility check. A band that fails the check is dropped and the next cheapest
+        tried, unless it was last cycle's: then, or when none is left, every band is dropped and
+        :class:`~lpbench_core.errors.PlanningFailed` raised, as teb does. ``t`` is the cycle's time (s)."""
+        cfg = self.config
+        clearance = float(cfg["min_obstacle_dist"])
+        markers, clearances = field.points, np.full(len(field.points), clearance)
+        if people is not None:  # where they are now, kept clearance beyond their radius
+            markers = np.vstack([markers, people[:, :2]])
+            clearances = np.concatenate([clearances, clearance + people[:, 4]])
+        candidates = self._renewed(start, local.goal, markers)
+        best = self._best
+        plan_band = self._fresh_band(start, local)
+        initial = Candidate(plan_band, winding(plan_band.poses[:, :2], markers), fresh=True, optimised=False)
+        self._add_if_new(candidates, initial, best)
+        self._add_roadmap_bands(candidates, start, local.goal, markers, clearances, best)
+        no_via = dataclasses.replace(local, via=np.empty((0, 2)))
+        for candidate in candidates:
+            own_plan = cfg["viapoints_all_candidates"] or same_class(candidate.angles, initial.angles)
+            candidate.outcome = self._optimise(candidate.band, velocity, local if own_plan else no_via, field,
+                                               fresh=candidate.fresh, people=people, turn=turn, with_terms=True)
+            candidate.optimised = candidate.outcome.solution.status != FAILED
+            if candidate.optimised:
+                candidate.band = candidate.outcome.solution.band
+        optimised = len(candidates)
+        usable = [candidate for candidate in candidates if candidate.optimised]
+        problem = self._problem_with(candidates[0].outcome, sensed, people) if not usable else ""
+        chosen = candidates[0]
+        while usable:
+            chosen = self._chosen(usable, best, initial, t)
+            problem = self._problem_with(chosen.outcome, sensed, people)
+            if not problem:
+                break
+            usable.remove(chosen)
+            candidates.remove(chosen)
+            if chosen is best:
+                break
+        diagnostics = {"bands": float(optimised), "switched": float(best is not None and chosen is not best)}
+        self._record(chosen.outcome, reinitialised=bool(problem) or chosen.fresh, turn=turn, extra=diagnostics)
+        if problem:
+            self._candidates, self._best, self._band = [], None, None
+            raise PlanningFailed(f"TEB: {problem}")
+        self._candidates, self._best, self._band = candidates, chosen, chosen.band
+        self.last_band = chosen.band.as_array()
+        self._last_command = self.command_rule.command(chosen.band)
+        return self._last_command
+
+    def _renewed(self, start: Pose2D, goal: Pose2D, markers: FloatArray) -> list[Candidate]:
+        """Last cycle's bands moved to ``start`` and ``goal``, last cycle's best first, one per class (teb's
+        ``renewAndAnalyzeOldTebs``, with ``max_number_plans_in_current_class`` in the best band's class);
+        then, with ``delete_detours_backwards``, without the detours and the bands whose optimisation
+        failed; then each band but the best dropped with ``selection_dropping_probability``. None when the
+        goal jumped (teb's reinitialisation). Sets :attr:`_best` to the renewed best band, or ``None``."""
+        cfg = self.config
+        if self._candidates and self._goal_jumped(Pose2D(*self._candidates[0].band.poses[-1]), goal):
+            self._candidates, self._best = [], None
+        kept: list[Candidate] = []
+        best = self._best
+        for candidate in sorted(self._candidates, key=lambda c: c is not best):
+            band = candidate.band.moved_to(start, goal)
+            renewed = Candidate(band, winding(band.poses[:, :2], markers), optimised=candidate.optimised)
+            if candidate is best:
+                best = renewed
+            self._add_if_new(kept, renewed, best, limit=False)
+        length = float(cfg["length_start_orientation_vector"])
+        heading = start_heading(best.band, length) if best in kept else None
+        if cfg["delete_detours_backwards"] and len(kept) > 1 and heading is not None:
+            kept = [c for c in kept if c is best or (c.optimised and not is_detour(
+                c.band, heading, best.band.duration, length, float(cfg["detours_orientation_tolerance"]),
+                float(cfg["max_ratio_detours_duration_best_duration"])))]
+        dropping = float(cfg["selection_dropping_probability"])
+        if dropping > 0.0:
+            kept = [c for c in kept if c is best or self._rng.random() >= dropping]
+        self._best = best if best in kept else None
+        return kept
+
+    def _add_if_new(self, candidates: list[Candidate], candidate: Candidate, best: Candidate | None,
+                    limit: bool = True) -> None:
+        """Append ``candidate`` unless ``candidates`` already hold ``max_number_classes`` bands (with
+        ``limit``) or one in its class: more than one only in the ``best`` band's class, up to
+        ``max_number_plans_in_current_class`` (teb's ``addEquivalenceClassIfNew``)."""
+        cfg = self.config
+        if limit and len(candidates) >= int(cfg["max_number_classes"]):
+            return
+        same = [c for c in candidates if same_class(c.angles, candidate.angles)]
+        if same and (best is None or not same_class(best.angles, candidate.angles)
+                     or len(same) >= int(cfg["max_number_plans_in_current_class"])):
+            return
+        candidates.append(candidate)
+
+    def _add_roadmap_bands(self, candidates: list[Candidate], start: Pose2D, goal: Pose2D, markers: FloatArray,
+                           clearances: FloatArray, best: Candidate | None) -> None:
+        """Bands along the roadmap's paths in new classes, while there is room (:mod:`lpbench_teb.homotopy`;
+        its edges keep ``clearances`` (N,) m from the (N, 2) obstacle ``markers``); none with the local goal
+        within ``xy_goal_tolerance``."""
+        cfg = self.config
+        ends = np.array([[start.x, start.y], [goal.x, goal.y]])
+        if len(candidates) >= int(cfg["max_number_classes"]) or start.distance_to(goal) < float(
+                cfg["xy_goal_tolerance"]):
+            return
+        nodes = roadmap_nodes(ends[0], ends[1], cfg.roadmap_samples,
+                              float(cfg["roadmap_graph_area_width"]), float(cfg["roadmap_graph_area_length_scale"]),
+                              self._rng)
+        paths = roadmap_paths(nodes, markers, clearances, float(cfg["obstacle_heading_threshold"]))
+        for path, angles in paths:
+            heading = np.arctan2(np.diff(path[:, 1]), np.diff(path[:, 0]))
+            waypoints = np.vstack([np.column_stack([path[1:-1], heading[1:]]), [goal.x, goal.y, goal.yaw]])
+            band = Band.along(start, waypoints, self.limits.max_vel_x, self.limits.max_vel_theta)
+            self._add_if_new(candidates, Candidate(band, angles, fresh=True, optimised=False), best)
+
+    def _chosen(self, usable: list[Candidate], best: Candidate | None, initial: Candidate, t: float) -> Candidate:
+        """The band to command from: the cheapest by teb's selection rule, but last cycle's ``best`` while
+        ``switching_blocking_period`` s have not passed since the last switch."""
+        costs = [self._selection.cost(c.outcome.solution) for c in usable]
+        last = usable.index(best) if best in usable else None
+        in_plan_class = [i for i, c in enumerate(usable) if same_class(c.angles, initial.angles)]
+        pick = self._selection.choose(costs, last, in_plan_class[0] if in_plan_class else None)
+        if last is not None and pick != last:
+            if t - self._switched_at > float(self.config["switching_blocking_period"]):
+                self._switched_at = t
+            else:
+                pick = last
+        return usable[pick]
 
     def _adapted(self, spec: ProblemSpec, round_: int) -> ProblemSpec:
         """``spec`` with its obstacle weights adapted for round ``round_`` of teb's outer loop (cached)."""
@@ -379,7 +570,8 @@ class TebPlanner:
                 last = int(beyond[0])
         return last
 
-    def _record(self, outcome: Outcome, reinitialised: bool, turn: int) -> None:
+    def _record(self, outcome: Outcome, reinitialised: bool, turn: int,
+                extra: Mapping[str, float] | None = None) -> None:
         solution = outcome.solution
         self._diagnostics = {
             "status": float(solution.status),
@@ -394,4 +586,5 @@ class TebPlanner:
             "dynamic_obstacles": float(outcome.dynamic_obstacles),
             "preferred_turn": float(turn),
         }
+        self._diagnostics.update(extra or {})
 

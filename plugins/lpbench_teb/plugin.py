@@ -23,17 +23,18 @@ from lpbench_core.scenario import RunSettings
 from .config import DEFAULTS, FIXED, IGNORED
 
 
-def make_teb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings | None = None) -> Any:
+def make_teb(params: Mapping[str, Any], robot: RobotModel, settings: RunSettings | None = None,
+             seed: int = 0) -> Any:
     """A :class:`~lpbench_teb.planner.TebPlanner` for ``robot`` with teb-named ``params``, called every
-    control period of the trial's run ``settings`` (the defaults' when ``None``). With ``settings`` saying
-    people are not tracked, the problems for tracked people are not built up front (they would be when
-    first needed)."""
+    control period of the trial's run ``settings`` (the defaults' when ``None``), its homotopy-class
+    roadmap sampled from the trial's ``seed``. With ``settings`` saying people are not tracked, the
+    problems for tracked people are not built up front (they would be when first needed)."""
     from .config import TebConfig
     from .planner import TebPlanner
 
     tracks_people = settings is None or settings.track_people
     period = (settings or RunSettings()).control_period
-    return TebPlanner(TebConfig.from_params(params), robot, period, prebuild_dynamic=tracks_people)
+    return TebPlanner(TebConfig.from_params(params), robot, period, prebuild_dynamic=tracks_people, seed=seed)
 
 
 def check_teb(params: Mapping[str, Any]) -> None:
