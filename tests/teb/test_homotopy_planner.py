@@ -12,8 +12,11 @@ import pytest
 from lpbench_core import results
 from lpbench_core.geometry import Pose2D
 from lpbench_core.params import read_param_file
+from lpbench_core.robot import load_robot
+from lpbench_teb.band import Band
 from lpbench_teb.config import DEFAULTS
 from lpbench_teb.plugin import lpbench_local_planners, make_teb
+from tests.teb.conftest import box
 from tests.teb.test_teb_params import TEB_FILE
 from tests.teb.test_teb_planner import straight_path
 
@@ -81,6 +84,69 @@ def test_the_roadmap_is_drawn_from_the_trial_s_seed(robot, make_obs, make_box):
     scene = room_with_box(make_box)
     runs = [commands(make_teb(CLASSES, robot, seed=seed), make_obs, scene, 4) for seed in (5, 5)]
     assert runs[0] == runs[1]
+
+
+@pytest.mark.parametrize("box_y, seed", [(0.0, 1), (0.15, 0)])
+def test_after_a_switch_the_followed_band_is_kept_for_the_switching_blocking_period(robot, make_obs, make_box,
+                                                                                   box_y, seed):
+    def switches(period: float) -> list[int]:
+        planner = make_teb({**CLASSES, "switching_blocking_period": period}, robot, seed=seed)
+        scene = room_with_box(make_box, box_y)
+        planner.set_plan(straight_path(3.5), Pose2D(3.5, 0.0), None)
+        out = []
+        for cycle in range(10):
+            planner.compute(make_obs(scene, Pose2D(0.0, 0.0), t=0.1 * cycle))
+            out.append(int(planner.diagnostics()["switched"]))
+        return out
+
+    free, blocked = switches(0.0), switches(100.0)
+    assert sum(free) >= 2  # with no blocking it switches, and switches again 0.1 s or more later
+    first = free.index(1)
+    assert blocked[: first + 1] == free[: first + 1] and sum(blocked) == 1  # the first switch, then no other
+
+
+def band_through(*xy: tuple[float, float], dt: float = 0.4) -> Band:
+    return Band(np.array([[x, y, 0.0] for x, y in xy]), np.full(len(xy) - 1, dt))
+
+
+def renewed_sides(params: dict, kept_bands: dict[str, tuple[Band, bool]]) -> list[str]:
+    """Which of last cycle's bands (name: band, whether its optimisation succeeded; the first is last
+    cycle's followed band) a cycle keeps, around a box at (2, 0) on the way from the origin to (4, 0)."""
+    from lpbench_teb.homotopy import winding
+    from lpbench_teb.planner import Candidate
+
+    points = box(2.0, 0.0, 0.2, 0.2)
+    planner = make_teb({**CLASSES, **params}, load_robot(), seed=0)
+    candidates = {name: Candidate(band, winding(band.poses[:, :2], points), optimised=ok)
+                  for name, (band, ok) in kept_bands.items()}
+    planner._candidates, planner._best = list(candidates.values()), next(iter(candidates.values()))
+    kept = planner._renewed(Pose2D(0.0, 0.0), Pose2D(4.0, 0.0), points)
+    assert kept[0] is planner._best  # last cycle's followed band first
+    return [next(name for name, c in candidates.items() if np.array_equal(c.band.poses[-2], k.band.poses[-2]))
+            for k in kept]
+
+
+BANDS = {
+    "best": (band_through((0, 0), (1, 0.6), (2, 0.7), (3, 0.6), (4, 0)), True),
+    "right": (band_through((0, 0), (1, -0.6), (2, -0.7), (3, -0.6), (4, 0)), True),
+    "left too": (band_through((0, 0), (1, 0.8), (2, 0.9), (3, 0.8), (4, 0)), True),  # the best's class
+    "behind": (band_through((0, 0), (-0.8, -0.5), (1.0, -1.2), (3, -0.9), (4, 0)), True),  # leaves backwards
+    "slow": (band_through((0, 0), (1, -0.8), (2, -1.0), (3, -0.9), (4, 0), dt=1.8), True),  # 7.2 s against 1.6
+    "failed": (band_through((0, 0), (1, -0.9), (2, -1.1), (3, -1.0), (4, 0)), False),
+}
+
+
+def test_a_cycle_keeps_one_band_per_class_and_drops_detours_and_failed_bands():
+    assert renewed_sides({}, BANDS) == ["best", "right"]
+    right_first = {"best": BANDS["best"], **{k: BANDS[k] for k in ("slow", "failed", "right")}}
+    assert renewed_sides({}, right_first) == ["best"]  # as in teb, duplicates go first, then the detour
+    kept = renewed_sides({"delete_detours_backwards": False}, BANDS)
+    assert kept == ["best", "right"]  # the others of the right-hand class are its duplicates
+    loose = {"delete_detours_backwards": False, "max_number_plans_in_current_class": 2}
+    assert renewed_sides(loose, BANDS) == ["best", "right", "left too"]  # two in the best band's class
+    assert renewed_sides({"delete_detours_backwards": False}, {k: BANDS[k] for k in ("best", "failed")}) == [
+        "best", "failed"]  # a failed band is tried again when detours are kept
+    assert renewed_sides({"selection_dropping_probability": 1.0}, BANDS) == ["best"]
 
 
 def test_teb_s_tutorial_file_with_its_homotopy_classes_loads():
