@@ -4,7 +4,8 @@ The scene is recorded once: the robot drives the office's main task in pybullet 
 and every cycle's observation is kept. Each planner, built with its defaults, is then fed the same
 observations in order, and each ``compute()`` is timed with ``perf_counter``. Prints ``name: value unit``
 lines: p50, p95 and max per planner (DWB also with nav2's BaseObstacle critic in place of lpbench's
-ObstacleFootprint), with the scene's scan-point count and TEB's band size; MPPI (batch_size x time_steps,
+ObstacleFootprint, TEB also with homotopy-class planning), with the scene's scan-point count and TEB's
+band size (and bands per cycle with classes); MPPI (batch_size x time_steps,
 2000 x 56 by default) with the cycles in which it found no command.
 Usage: ``python benchmarks/local_planners.py [CYCLES]`` (default 600, i.e. 30 s of driving at 20 Hz).
 """
@@ -85,7 +86,8 @@ def main() -> None:
     print(f"scene.cycles: {len(observations)} cycles")
     print(f"scene.scan_points_p50: {int(np.median(points))} points")
     for label, name, overrides in (("dwb", "dwb", {}), ("dwb_nav2_critics", "dwb", {"critics": NAV2_CRITICS}),
-                                   ("teb", "teb", {}), ("mppi", "mppi", {})):
+                                   ("teb", "teb", {}), ("teb_classes", "teb", {"enable_homotopy_class_planning": True}),
+                                   ("mppi", "mppi", {})):
         times, diagnostics = replay(registry, name, observations, path, known, goal, overrides)
         ms = times * 1e3
         print(f"{label}.compute_p50: {np.percentile(ms, 50):.2f} ms")
@@ -97,11 +99,14 @@ def main() -> None:
             print(f"mppi.batch: {registry.get('local_planner', 'mppi').defaults['batch_size']} x "
                   f"{registry.get('local_planner', 'mppi').defaults['time_steps']} samples x steps")
             print(f"mppi.failed_cycles: {sum(d.get('failed', 0.0) for d in diagnostics):.0f} cycles")
-        elif label == "teb":
-            for key, unit in (("band_size", "poses"), ("obstacles", "points")):
+        elif label.startswith("teb"):
+            keys = [("band_size", "poses"), ("obstacles", "points")]
+            if label == "teb_classes":
+                keys.append(("bands", "bands"))
+            for key, unit in keys:
                 values = [d[key] for d in diagnostics if key in d]
-                print(f"teb.{key}_p50: {np.median(values):.0f} {unit}")
-                print(f"teb.{key}_max: {np.max(values):.0f} {unit}")
+                print(f"{label}.{key}_p50: {np.median(values):.0f} {unit}")
+                print(f"{label}.{key}_max: {np.max(values):.0f} {unit}")
 
 
 if __name__ == "__main__":

@@ -443,11 +443,11 @@ class TebPlanner:
                            clearances: FloatArray, best: Candidate | None) -> None:
         """Bands along the roadmap's paths in new classes, while there is room (:mod:`lpbench_teb.homotopy`;
         its edges keep ``clearances`` (N,) m from the (N, 2) obstacle ``markers``); none with the local goal
-        within ``xy_goal_tolerance``."""
+        within ``xy_goal_tolerance`` (or at the robot)."""
         cfg = self.config
         ends = np.array([[start.x, start.y], [goal.x, goal.y]])
-        if len(candidates) >= int(cfg["max_number_classes"]) or start.distance_to(goal) < float(
-                cfg["xy_goal_tolerance"]):
+        apart = start.distance_to(goal)
+        if len(candidates) >= int(cfg["max_number_classes"]) or apart < float(cfg["xy_goal_tolerance"]) or apart == 0:
             return
         nodes = roadmap_nodes(ends[0], ends[1], cfg.roadmap_samples,
                               float(cfg["roadmap_graph_area_width"]), float(cfg["roadmap_graph_area_length_scale"]),

@@ -38,7 +38,8 @@ def test_a_band_s_cost_scales_its_obstacle_and_via_point_terms():
 def test_with_the_alternative_time_cost_the_band_s_duration_replaces_its_time_term():
     band = band_through((0, 0), (1, 0), (2, 0), (3, 0), dt=0.4)  # 1.2 s
     rule = SelectionRule(obstacle_scale=1.0, via_scale=1.0, alternative_time=True, hysteresis=1.0, prefer_initial=1.0)
-    assert rule.cost(solution(10.0, CostTerms(time=2.0, obstacles=0.0, via=0.0), band)) == pytest.approx(10.0 - 2.0 + 1.2)
+    solved = solution(10.0, CostTerms(time=2.0, obstacles=0.0, via=0.0), band)
+    assert rule.cost(solved) == pytest.approx(10.0 - 2.0 + 1.2)
 
 
 def test_the_cheapest_band_is_chosen_with_the_last_one_s_and_the_plan_s_class_favoured():
