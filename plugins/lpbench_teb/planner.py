@@ -168,13 +168,7 @@ class TebPlanner:
         self._best: Candidate | None = None
         self._switched_at = -math.inf
         self._rng = np.random.default_rng([seed, ROADMAP_STREAM])
-        self._selection = SelectionRule(
-            obstacle_scale=float(config["selection_obst_cost_scale"]),
-            via_scale=float(config["selection_viapoint_cost_scale"]),
-            alternative_time=bool(config["selection_alternative_time_cost"]),
-            hysteresis=float(config["selection_cost_hysteresis"]),
-            prefer_initial=float(config["selection_prefer_initial_plan"]),
-        )
+        self._selection = SelectionRule.from_config(config)
 
     # -- LocalPlanner -------------------------------------------------------------------------------
 
@@ -373,7 +367,7 @@ class TebPlanner:
             candidate.optimised = candidate.outcome.solution.status != FAILED
             if candidate.optimised:
                 candidate.band = candidate.outcome.solution.band
-        optimised = len(candidates)
+        optimised_count = len(candidates)
         usable = [candidate for candidate in candidates if candidate.optimised]
         problem = self._problem_with(candidates[0].outcome, sensed, people) if not usable else ""
         chosen = candidates[0]
@@ -386,7 +380,7 @@ class TebPlanner:
             candidates.remove(chosen)
             if chosen is best:
                 break
-        diagnostics = {"bands": float(optimised), "switched": float(best is not None and chosen is not best)}
+        diagnostics = {"bands": float(optimised_count), "switched": float(best is not None and chosen is not best)}
         self._record(chosen.outcome, reinitialised=bool(problem) or chosen.fresh, turn=turn, extra=diagnostics)
         if problem:
             self._candidates, self._best, self._band = [], None, None

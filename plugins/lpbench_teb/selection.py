@@ -14,6 +14,7 @@ import numpy as np
 from lpbench_core.geometry import wrap_angle
 
 from .band import Band
+from .config import TebConfig
 from .problem import Solution
 
 
@@ -29,6 +30,16 @@ class SelectionRule:
     alternative_time: bool
     hysteresis: float
     prefer_initial: float
+
+    @classmethod
+    def from_config(cls, config: TebConfig) -> SelectionRule:
+        return cls(
+            obstacle_scale=float(config["selection_obst_cost_scale"]),
+            via_scale=float(config["selection_viapoint_cost_scale"]),
+            alternative_time=bool(config["selection_alternative_time_cost"]),
+            hysteresis=float(config["selection_cost_hysteresis"]),
+            prefer_initial=float(config["selection_prefer_initial_plan"]),
+        )
 
     def cost(self, solution: Solution) -> float:
         """The band's cost as teb weighs it when choosing (teb's ``computeCurrentCost``): the objective

@@ -12,6 +12,7 @@ import pytest
 from lpbench_core.geometry import FloatArray, Pose2D, Twist
 from lpbench_core.observation import LaserScan, Observation
 from lpbench_core.robot import RobotModel, load_robot
+from lpbench_teb.band import Band
 
 SCAN_RESOLUTION = math.radians(0.5)
 RANGE_MAX = 20.0
@@ -27,6 +28,11 @@ def wall(a: tuple[float, float], b: tuple[float, float], spacing: float = 0.01) 
     """Points (m, map) every ``spacing`` along the segment a-b."""
     count = max(int(math.hypot(b[0] - a[0], b[1] - a[1]) / spacing), 1) + 1
     return np.column_stack([np.linspace(a[0], b[0], count), np.linspace(a[1], b[1], count)])
+
+
+def band_through(*xy: tuple[float, float], dt: float = 0.4) -> Band:
+    """A band through the positions ``xy`` (m, ``map``), heading 0, ``dt`` s between poses."""
+    return Band(np.array([[x, y, 0.0] for x, y in xy]), np.full(len(xy) - 1, dt))
 
 
 def box(cx: float, cy: float, half_x: float, half_y: float) -> FloatArray:

@@ -10,13 +10,16 @@ import numpy as np
 import pytest
 
 from lpbench_core import results
+from lpbench_core.errors import UserError
 from lpbench_core.geometry import Pose2D
 from lpbench_core.params import read_param_file
 from lpbench_core.robot import load_robot
 from lpbench_teb.band import Band
-from lpbench_teb.config import DEFAULTS
+from lpbench_teb.config import DEFAULTS, TebConfig
+from lpbench_teb.homotopy import winding
+from lpbench_teb.planner import Candidate
 from lpbench_teb.plugin import lpbench_local_planners, make_teb
-from tests.teb.conftest import box
+from tests.teb.conftest import band_through, box
 from tests.teb.test_teb_params import TEB_FILE
 from tests.teb.test_teb_planner import straight_path
 
@@ -105,16 +108,9 @@ def test_after_a_switch_the_followed_band_is_kept_for_the_switching_blocking_per
     assert blocked[: first + 1] == free[: first + 1] and sum(blocked) == 1  # the first switch, then no other
 
 
-def band_through(*xy: tuple[float, float], dt: float = 0.4) -> Band:
-    return Band(np.array([[x, y, 0.0] for x, y in xy]), np.full(len(xy) - 1, dt))
-
-
 def renewed_sides(params: dict, kept_bands: dict[str, tuple[Band, bool]]) -> list[str]:
     """Which of last cycle's bands (name: band, whether its optimisation succeeded; the first is last
     cycle's followed band) a cycle keeps, around a box at (2, 0) on the way from the origin to (4, 0)."""
-    from lpbench_teb.homotopy import winding
-    from lpbench_teb.planner import Candidate
-
     points = box(2.0, 0.0, 0.2, 0.2)
     planner = make_teb({**CLASSES, **params}, load_robot(), seed=0)
     candidates = {name: Candidate(band, winding(band.poses[:, :2], points), optimised=ok)
@@ -166,16 +162,11 @@ def test_teb_s_tutorial_file_with_its_homotopy_classes_loads():
     ("selection_obst_cost_scale", -1.0, "selection_obst_cost_scale must not be negative"),
 ])
 def test_homotopy_settings_out_of_range_are_refused_by_name(robot, key, value, message):
-    from lpbench_core.errors import UserError
-
     with pytest.raises(UserError, match=message.replace("[", r"\[").replace("]", r"\]")):
         make_teb({**CLASSES, key: value}, robot)
 
 
 def test_the_roadmap_s_sample_count_goes_by_either_of_its_two_names(robot):
-    from lpbench_core.errors import UserError
-    from lpbench_teb.config import TebConfig
-
     assert TebConfig.from_params({}).roadmap_samples == 15
     assert TebConfig.from_params({"roadmap_graph_no_samples": 20}).roadmap_samples == 20  # ROS 1
     assert TebConfig.from_params({"roadmap_graph_samples": 25}).roadmap_samples == 25  # teb's ROS 2 port

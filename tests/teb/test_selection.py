@@ -4,21 +4,16 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from lpbench_teb.band import Band
 from lpbench_teb.problem import SOLVED, CostTerms, Solution
 from lpbench_teb.selection import SelectionRule, is_detour, start_heading
+from tests.teb.conftest import band_through
 
 TEB_RULE = SelectionRule(obstacle_scale=100.0, via_scale=1.0, alternative_time=False, hysteresis=1.0,
                          prefer_initial=0.95)
 """teb's defaults."""
-
-
-def band_through(*xy: tuple[float, float], dt: float = 0.5) -> Band:
-    poses = np.array([[x, y, 0.0] for x, y in xy])
-    return Band(poses, np.full(len(poses) - 1, dt))
 
 
 def solution(cost: float, terms: CostTerms | None, band: Band | None = None) -> Solution:
@@ -36,7 +31,7 @@ def test_a_band_s_cost_scales_its_obstacle_and_via_point_terms():
 
 
 def test_with_the_alternative_time_cost_the_band_s_duration_replaces_its_time_term():
-    band = band_through((0, 0), (1, 0), (2, 0), (3, 0), dt=0.4)  # 1.2 s
+    band = band_through((0, 0), (1, 0), (2, 0), (3, 0))  # 1.2 s
     rule = SelectionRule(obstacle_scale=1.0, via_scale=1.0, alternative_time=True, hysteresis=1.0, prefer_initial=1.0)
     solved = solution(10.0, CostTerms(time=2.0, obstacles=0.0, via=0.0), band)
     assert rule.cost(solved) == pytest.approx(10.0 - 2.0 + 1.2)
